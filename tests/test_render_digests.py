@@ -1,0 +1,32 @@
+"""Short renders of every shipped scene against stored digests: refactors must not change output.
+
+The digests in ``tests/data/render_digests.json`` were made by ``python tests/_render_digest.py
+--write`` (see that file for what is digested and why the MP4 bytes are compared only under the
+same PyAV build). A change that is meant to change an output regenerates them and says so in its
+commit message.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from _render_digest import DIGESTS, library_versions, render_digest, shipped
+
+STORED = json.loads(DIGESTS.read_text(encoding="utf-8"))
+
+
+def test_every_shipped_scene_has_a_digest():
+    assert sorted(STORED["scenes"]) == shipped()
+
+
+@pytest.mark.parametrize("name", shipped())
+def test_short_render_is_bit_identical(name, tmp_path):
+    got = render_digest(name, tmp_path / name)
+    want = dict(STORED["scenes"][name])
+    same_encoder = library_versions() == STORED["versions"]
+    if not same_encoder:
+        # another FFmpeg build encodes the same codes into other bytes; the codes still compare
+        want.pop("mp4_file")
+        got.pop("mp4_file")
+    assert got == want
