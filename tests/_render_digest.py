@@ -10,6 +10,8 @@ every format: EXR, MP4 and MKV) and stores the digests in ``tests/data/render_di
   MP4 file's bytes, compared only when the PyAV build (FFmpeg libraries) is the one the digests
   were made with (an encoder of another version writes other bytes from the same codes); the
   lossless MKV's decoded frames (its file holds a random Matroska segment id);
+- ``measure`` on each short render: ``metrics.json`` without provenance, and ``timeseries.csv``;
+- ``results.csv`` of the default ``study p2020``;
 - ``groundtruth.csv`` and ``rois.json`` byte for byte, and ``run.json`` parsed, without the
   fields that name the time, the machine, the command, the output paths and the software
   versions.
@@ -138,6 +140,28 @@ def _decoded_digest(path: Path) -> str:
     return h.hexdigest()
 
 
+def study_digest(out: Path) -> str:
+    """Digest of ``results.csv`` of the default P2020 study (the seed paper's Table 2)."""
+    from flickervideo.study import run_p2020_study, write_p2020_report
+
+    write_p2020_report(run_p2020_study(), out, overwrite=True)
+    return _sha((out / "results.csv").read_bytes())
+
+
+def measure_digest(render_dir: Path, out: Path) -> str:
+    """Digest of ``metrics.json`` (without provenance) and ``timeseries.csv`` of a render."""
+    from flickervideo.measure import measure, open_measurement, write_measure_report
+
+    src, rois, opts = open_measurement(render_dir)
+    write_measure_report(measure(src, rois, opts), src, out, overwrite=True)
+    record = json.loads((out / "metrics.json").read_text(encoding="utf-8"))
+    for key in (*VOLATILE, "input"):
+        record.pop(key, None)
+    h = hashlib.sha256(json.dumps(record, sort_keys=True).encode())
+    h.update((out / "timeseries.csv").read_bytes())
+    return h.hexdigest()
+
+
 def shipped() -> list[str]:
     """Names of the shipped scenes."""
     return sorted(p.stem for p in SCENES.glob("*.yaml"))
@@ -153,7 +177,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name in shipped():
             out["scenes"][name] = render_digest(name, Path(tmp) / name)
+            out["scenes"][name]["measure"] = measure_digest(Path(tmp) / name, Path(tmp) / "m")
             print(name, out["scenes"][name]["exr"][:12])
+        out["study_p2020_results_csv"] = study_digest(Path(tmp) / "study")
     DIGESTS.parent.mkdir(exist_ok=True)
     DIGESTS.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n", encoding="utf-8")
 

@@ -11,7 +11,14 @@ from __future__ import annotations
 import json
 
 import pytest
-from _render_digest import DIGESTS, library_versions, render_digest, shipped
+from _render_digest import (
+    DIGESTS,
+    library_versions,
+    measure_digest,
+    render_digest,
+    shipped,
+    study_digest,
+)
 
 STORED = json.loads(DIGESTS.read_text(encoding="utf-8"))
 
@@ -23,6 +30,7 @@ def test_every_shipped_scene_has_a_digest():
 @pytest.mark.parametrize("name", shipped())
 def test_short_render_is_bit_identical(name, tmp_path):
     got = render_digest(name, tmp_path / name)
+    got["measure"] = measure_digest(tmp_path / name, tmp_path / "measure")
     want = dict(STORED["scenes"][name])
     same_encoder = library_versions() == STORED["versions"]
     if not same_encoder:
@@ -30,3 +38,7 @@ def test_short_render_is_bit_identical(name, tmp_path):
         want.pop("mp4_file")
         got.pop("mp4_file")
     assert got == want
+
+
+def test_study_p2020_results_are_bit_identical(tmp_path):
+    assert study_digest(tmp_path / "study") == STORED["study_p2020_results_csv"]
