@@ -50,7 +50,7 @@ _CHILD = textwrap.dedent(
     else:
         import av
         from flickervideo.io.exr import read_exr, write_exr
-        from flickervideo.io.video import VideoWriter
+        from flickervideo.io.video_writer import VideoWriter
         src = Path(sys.argv[4])
         out.mkdir(parents=True, exist_ok=True)
         elapsed = 0.0

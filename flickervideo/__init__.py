@@ -1,48 +1,22 @@
 """flickervideo: exact rolling-shutter videos of PWM and AC lights, and P2020 flicker metrics.
 
 The package synthesizes what a rolling-shutter camera records of LED and AC lights, exactly,
-and measures the IEEE P2020 flicker metrics on it.
+and measures the IEEE P2020 flicker metrics on it. Its folders are the pipeline's stages, in
+the order data flows through them:
 
-Subpackages and modules: :mod:`~flickervideo.light` (light models with exact integrals),
-:mod:`~flickervideo.timing` (exposure windows), :mod:`~flickervideo.geometry` and
-:mod:`~flickervideo.coverage` (shapes and their exact pixel coverage),
-:mod:`~flickervideo.scene` (scene files), :mod:`~flickervideo.render` (the renderer),
-:mod:`~flickervideo.measure` (metrics on ROIs of any video), :mod:`~flickervideo.metrics`
-(FMI, FDI, MMP and their references), :mod:`~flickervideo.display`, :mod:`~flickervideo.io`,
-:mod:`~flickervideo.study` (the seed paper's validation study). The modules that pull in the
-video and EXR libraries (``render``, ``measure``, ``io``, ``study``) load on first use.
+:mod:`~flickervideo.light` (light models with exact integrals), :mod:`~flickervideo.timing`
+(exposure windows) and :mod:`~flickervideo.geometry` (shapes), :mod:`~flickervideo.spectral`
+(spectra, filters, QE), :mod:`~flickervideo.optics` (coverage, blur, camera equation),
+:mod:`~flickervideo.sensor` (pixel chain, CFA), :mod:`~flickervideo.isp` (merge, demosaic,
+tone map, display encoding), :mod:`~flickervideo.metrics` (FMI, FDI, MMP and their
+references), :mod:`~flickervideo.io` (readers and writers), :mod:`~flickervideo.scene` (scene
+files), :mod:`~flickervideo.measure` (metrics on ROIs of any video),
+:mod:`~flickervideo.render` (the orchestrator), :mod:`~flickervideo.study` (the seed paper's
+validation study), :mod:`~flickervideo.report` (figures and pages) and
+:mod:`~flickervideo.cli`. Every subpackage loads on first use, so ``import flickervideo`` is
+quick.
 """
 
-import importlib
-from typing import Any
+import lazy_loader as _lazy
 
-from . import coverage, display, geometry, light, metrics, scene, timing
-from ._version import __version__
-from .errors import FlickerVideoError, InputError, ParameterError, SceneError
-
-__all__ = [
-    "FlickerVideoError",
-    "InputError",
-    "ParameterError",
-    "SceneError",
-    "__version__",
-    "coverage",
-    "display",
-    "geometry",
-    "io",
-    "light",
-    "measure",
-    "metrics",
-    "render",
-    "scene",
-    "study",
-    "timing",
-]
-
-_LAZY = ("io", "measure", "render", "study")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        return importlib.import_module(f".{name}", __name__)
-    raise AttributeError(f"module 'flickervideo' has no attribute {name!r}")
+__getattr__, __dir__, __all__ = _lazy.attach_stub(__name__, __file__)

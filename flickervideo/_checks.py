@@ -2,8 +2,9 @@
 
 ``check_*`` functions return the value converted to ``float`` (or the validated name) and raise
 :class:`~flickervideo.errors.ParameterError` with a message that names the parameter, the value
-and what is allowed. :func:`validate_choice` is the single registry check for choices by name
-(edge shapes, rectification, dimming modes, MMP references, ...).
+and what is allowed, and with the parameter's name as its ``param``. :func:`validate_choice` is
+the single registry check for choices by name (edge shapes, rectification, dimming modes, MMP
+references, ...) and :func:`one_of` its message, for checks that accept more than names.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ __all__ = [
     "check_interval",
     "check_non_negative",
     "check_positive",
+    "one_of",
     "validate_choice",
 ]
 
@@ -34,11 +36,13 @@ def show(value: Any) -> str:
 
 def _as_float(name: str, value: Any) -> float:
     if isinstance(value, bool):
-        raise ParameterError(f"{name} must be a number, got {show(value)}")
+        raise ParameterError.of(name, f"must be a number, got {show(value)}")
     try:
         out = float(value)
     except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {show(value)}") from None
+        raise ParameterError.of(name, f"must be a number, got {show(value)}") from None
+    except OverflowError:  # an integer beyond float64's range
+        raise ParameterError.of(name, f"must be a finite number, got {show(value)}") from None
     return out
 
 
@@ -46,7 +50,7 @@ def check_finite(name: str, value: Any) -> float:
     """Return ``value`` as a float; refuse NaN, inf and non-numbers."""
     out = _as_float(name, value)
     if not math.isfinite(out):
-        raise ParameterError(f"{name} must be a finite number, got {show(value)}")
+        raise ParameterError.of(name, f"must be a finite number, got {show(value)}")
     return out
 
 
@@ -54,7 +58,7 @@ def check_positive(name: str, value: Any) -> float:
     """Return ``value`` as a float; it must be finite and > 0."""
     out = check_finite(name, value)
     if out <= 0:
-        raise ParameterError(f"{name} must be > 0, got {show(value)}")
+        raise ParameterError.of(name, f"must be > 0, got {show(value)}")
     return out
 
 
@@ -62,7 +66,7 @@ def check_non_negative(name: str, value: Any) -> float:
     """Return ``value`` as a float; it must be finite and >= 0."""
     out = check_finite(name, value)
     if out < 0:
-        raise ParameterError(f"{name} must be >= 0, got {show(value)}")
+        raise ParameterError.of(name, f"must be >= 0, got {show(value)}")
     return out
 
 
@@ -85,8 +89,8 @@ def check_interval(
     if not (ok_low and ok_high):
         left = "[" if closed_low else "("
         right = "]" if closed_high else ")"
-        raise ParameterError(
-            f"{name} must be in {left}{_fmt(low)}, {_fmt(high)}{right}, got {show(value)}"
+        raise ParameterError.of(
+            name, f"must be in {left}{_fmt(low)}, {_fmt(high)}{right}, got {show(value)}"
         )
     return out
 
@@ -101,9 +105,24 @@ def validate_choice(name: str, value: Any, choices: Iterable[str]) -> str:
     """
     options = tuple(choices)
     if not isinstance(value, str) or value not in options:
-        listed = ", ".join(repr(c) for c in options)
-        raise ParameterError(f"{name} {show(value)} is invalid, it must be one of ({listed})")
+        raise one_of(name, value, options)
     return value
+
+
+def one_of(name: str, value: Any, choices: Iterable[Any], *, more: str = "") -> ParameterError:
+    """The error for a value that is not one of ``choices``, in the registry's one wording.
+
+    ``more`` names what else is allowed (``"or a gamma > 0"``). The error's ``param`` is
+    ``name`` when that is a key path, and its ``detail`` starts with the value.
+
+    Examples
+    --------
+    >>> str(one_of("edge", "square", ("step", "rc")))
+    "edge 'square' is invalid, it must be one of ('step', 'rc')"
+    """
+    listed = ", ".join(repr(c) for c in choices)
+    tail = f" {more}" if more else ""
+    return ParameterError.of(name, f"{show(value)} is invalid, it must be one of ({listed}){tail}")
 
 
 def _fmt(x: float) -> str:

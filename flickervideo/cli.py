@@ -380,7 +380,7 @@ def _cmd_schema(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .diagram import timing_diagram
+    from .report import timing_diagram
     from .scene import load_scene
 
     scene = load_scene(args.scene)

@@ -35,7 +35,7 @@ import numpy as np
 from ._checks import check_finite, check_positive, show, validate_choice
 from .errors import ParameterError
 
-__all__ = ["SHAPES", "Circle", "Polygon", "Rect", "Shape", "shape_from_dict"]
+__all__ = ["SHAPES", "Circle", "Polygon", "Rect", "Shape", "shape_from_dict", "signed_area"]
 
 #: Shape kinds by name, as the keys of the plain-data form.
 SHAPES = ("rect", "circle", "polygon")
@@ -164,7 +164,7 @@ class Polygon:
         object.__setattr__(self, "vertices", vertices)
         xy = np.array(vertices, dtype=np.float64)
         _check_simple(xy)
-        if _signed_area(xy) == 0.0:
+        if signed_area(xy) == 0.0:
             raise ParameterError("vertices must enclose an area > 0, got a degenerate polygon")
 
     def bbox(self) -> BBox:
@@ -175,7 +175,7 @@ class Polygon:
 
     def area(self) -> float:
         """Exact area in px^2 (the shoelace formula, summed with :func:`math.fsum`)."""
-        return abs(_signed_area(np.array(self.vertices, dtype=np.float64)))
+        return abs(signed_area(np.array(self.vertices, dtype=np.float64)))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-data form ``{"polygon": [[x, y], ...]}``."""
@@ -264,7 +264,7 @@ def _vertex_tuple(vertices: Any) -> tuple[tuple[float, float], ...]:
     return tuple(out)
 
 
-def _signed_area(xy: np.ndarray) -> float:
+def signed_area(xy: np.ndarray) -> float:
     """Shoelace area of the closed ring ``xy`` (n, 2), positive when x turns towards y."""
     rel = xy - xy[0]  # shifting to the first vertex keeps the products small
     x, y = rel[:, 0], rel[:, 1]

@@ -25,7 +25,8 @@ import numpy.typing as npt
 from ._checks import check_non_negative
 from .errors import InputError, ParameterError
 from .io import output_folder, provenance, write_json
-from .io.frames import FrameSource, open_frames
+from .io.frame_source import FrameSource
+from .io.frames import open_frames
 from .io.rois import read_rois
 from .metrics import dominant_frequency, fdi, fmi, mmp
 from .metrics.roi import ROI, ROISeries, check_rois

@@ -14,8 +14,8 @@ import numpy as np
 import numpy.typing as npt
 from matplotlib.figure import Figure
 
-from .display import to_display
 from .errors import InputError
+from .isp.display import to_display
 from .metrics.roi import ROI
 
 if TYPE_CHECKING:

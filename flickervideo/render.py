@@ -38,30 +38,28 @@ import numpy as np
 import numpy.typing as npt
 
 from ._version import __version__
-from .coverage import layer_weights
-from .display import to_display, tonemap_codes
 from .errors import ParameterError
 from .io import output_folder, provenance, write_json
 from .io.exr import write_exr
-from .io.video import VideoWriter, frame_rate
+from .io.formats import FORMATS
+from .io.video_writer import VideoWriter, frame_rate
+from .isp.demosaic import demosaic
+from .isp.display import to_display
+from .isp.merge import alpha_merge
+from .isp.tonemap import tonemap_codes
 from .light.base import Light
 from .metrics import apparent_frequency, fdi, fmi, mmp
+from .optics import channel_weights, layer_weights
 from .scene.model import ROI, Scene
-from .scene.schema import FORMATS
-from .sensor.cfa import demosaic
-from .sensor.hdr import alpha_merge
+from .sensor.noise import FixedPatterns, fixed_patterns, fixed_rng, frame_rng
 from .sensor.pixel import (
-    FixedPatterns,
     expose,
-    fixed_patterns,
-    fixed_rng,
-    frame_rng,
     linear_dn,
     linear_saturation,
     saturation_code,
     saturation_dn,
 )
-from .spectral import channel_weights, normalise, spectrum
+from .spectral import normalise, spectrum
 
 __all__ = [
     "RenderPlan",

@@ -70,7 +70,7 @@ def _sha(data: bytes) -> str:
 @contextmanager
 def captured_video_codes() -> Iterator[dict[str, Any]]:
     """Hash every frame handed to a ``VideoWriter``, per file name."""
-    from flickervideo.io.video import VideoWriter
+    from flickervideo.io.video_writer import VideoWriter
 
     hashes: dict[str, Any] = {}
     original = VideoWriter.write
@@ -110,7 +110,11 @@ def render_digest(name: str, out: Path) -> dict[str, Any]:
             for key in sorted(header):
                 if key in ("channels",):
                     continue
-                exr.update(f"{key}={header[key]!r};".encode())
+                value = header[key]  # arrays as lists: numpy's repr depends on print options
+                value = value.tolist() if isinstance(value, np.ndarray) else value
+                if isinstance(value, tuple):
+                    value = [v.tolist() if isinstance(v, np.ndarray) else v for v in value]
+                exr.update(f"{key}={value!r};".encode())
             for cname, ch in sorted(fh.channels().items()):
                 exr.update(cname.encode())
                 _array_digest(exr, ch.pixels)

@@ -1,4 +1,4 @@
-"""Pixel coverage, painter's-order layer weights and optics blur of ``flickervideo.coverage``.
+"""Pixel coverage, painter's-order layer weights and optics blur of ``flickervideo.optics``.
 
 Where the expected values come from (none of them calls the package's rasterisers):
 
@@ -35,9 +35,10 @@ from hypothesis import strategies as st
 from matplotlib.path import Path
 from scipy import integrate, ndimage
 
-from flickervideo.coverage import Layers, MaskPatch, _coverage, layer_weights, shape_coverage
 from flickervideo.errors import ParameterError
 from flickervideo.geometry import Circle, Polygon, Rect
+from flickervideo.optics import Layers, MaskPatch, layer_weights, shape_coverage
+from flickervideo.optics.coverage import _coverage
 
 F32 = 2.0**-24 * 2  # float32 rounding of values in [0, 1] (half an ulp at 1, with margin)
 SS_TOL = 5e-3  # sampling error of 64 x 64 points per pixel, see the module docstring

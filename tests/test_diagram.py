@@ -1,4 +1,4 @@
-"""The timing diagram (flickervideo.diagram) and ``flickervideo plot``.
+"""The timing diagram (flickervideo.report.diagram) and ``flickervideo plot``.
 
 Where the expected values come from: the exposure window of row r of frame k is
 [start + k / fps + r * line_time, ... + exposure] (``DESIGN.md`` "Exposure placement"), so the
@@ -18,8 +18,8 @@ import yaml
 from _cli import run_cli
 from matplotlib.figure import Figure
 
-from flickervideo.diagram import timing_diagram
 from flickervideo.errors import ParameterError
+from flickervideo.report import timing_diagram
 from flickervideo.scene import scene_from_dict
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

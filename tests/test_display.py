@@ -1,4 +1,4 @@
-"""Tests of the display mapping (flickervideo.display).
+"""Tests of the display mapping (flickervideo.isp.display).
 
 Where the expected numbers come from:
 
@@ -20,8 +20,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from flickervideo.display import TRANSFERS, from_display, to_display
 from flickervideo.errors import ParameterError
+from flickervideo.isp import TRANSFERS, from_display, to_display
 
 ALL_CURVES = [*TRANSFERS, 2.2, 1.8]
 

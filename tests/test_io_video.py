@@ -1,4 +1,4 @@
-"""Tests of the video writer and reader (flickervideo.io.video).
+"""Tests of the video writer and reader (flickervideo.io.video_writer and video_reader).
 
 Expected values and where they come from:
 

@@ -45,8 +45,8 @@ import pytest
 from _reference_waveforms import quad_integral, reference
 
 from flickervideo import __version__
-from flickervideo.display import to_display
 from flickervideo.io.rois import read_rois
+from flickervideo.isp import to_display
 from flickervideo.render import iter_frames, plan_render, render, roi_ground_truth, row_integrals
 from flickervideo.scene import scene_from_dict
 

@@ -59,8 +59,8 @@ import OpenEXR
 import pytest
 from av.video.reformatter import ColorRange, Colorspace
 
-from flickervideo.display import to_display
 from flickervideo.errors import ParameterError
+from flickervideo.isp import alpha_merge, to_display
 from flickervideo.render import (
     display_image,
     plan_render,
@@ -69,7 +69,7 @@ from flickervideo.render import (
     sensor_frame,
 )
 from flickervideo.scene import scene_from_dict
-from flickervideo.sensor import alpha_merge, saturation_dn
+from flickervideo.sensor import saturation_dn
 
 W, H = 64, 48
 H_J_S = 6.62607015e-34  # Planck constant, exact (SI 2019)

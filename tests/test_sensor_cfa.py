@@ -27,7 +27,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from flickervideo.errors import ParameterError
-from flickervideo.sensor import CFA, CFA_PATTERNS, CHANNEL_KINDS, Plane, demosaic, mosaic
+from flickervideo.isp import demosaic
+from flickervideo.sensor import CFA, CFA_PATTERNS, CHANNEL_KINDS, Plane, mosaic
 
 RGB_IR = "RGBGGIGIBGRGGIGI"  # a 4x4 RGB-IR tile (R and B twice, I four times)
 MIXED = "RCRRBCBBGGGGGGGG"  # 4x4 tile where C gets letter suffixes, R and G numbers

@@ -41,8 +41,9 @@ import numpy as np
 import pytest
 
 from flickervideo.errors import ParameterError
+from flickervideo.isp import alpha, alpha_merge
 from flickervideo.sensor import ADC, PixelParams, expose, frame_rng, linear_dn, saturation_dn
-from flickervideo.sensor.hdr import HDR_TIMINGS, alpha, alpha_merge, exposure_offsets
+from flickervideo.sensor.hdr import HDR_TIMINGS, exposure_offsets
 
 SEED = 20240612
 

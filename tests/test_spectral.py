@@ -24,10 +24,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from flickervideo.errors import FlickerVideoError, InputError, ParameterError
+from flickervideo.optics import channel_weights
 from flickervideo.spectral import (
     CHANNEL_KINDS,
     WAVELENGTHS_NM,
-    channel_weights,
     filter_transmittance,
     integrate,
     luminance_per_unit,

@@ -1,4 +1,4 @@
-"""Tests of the global tone map and the one-pass tone map + encode (flickervideo.display).
+"""Tests of the global tone map and the one-pass tone map + encode (flickervideo.isp.tonemap).
 
 Where the expected values come from:
 
@@ -30,8 +30,8 @@ import math
 import numpy as np
 import pytest
 
-from flickervideo.display import TONEMAPS, TRANSFERS, to_display, tonemap, tonemap_codes
 from flickervideo.errors import ParameterError
+from flickervideo.isp import TONEMAPS, TRANSFERS, to_display, tonemap, tonemap_codes
 
 SEED = 20240617
 CURVES = [*TRANSFERS, 2.2]

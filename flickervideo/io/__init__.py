@@ -1,46 +1,19 @@
-"""Writers and readers: output folders, provenance records, EXR frames, videos, frame sources.
+"""The io stage: readers and writers of frames, videos and records; output folders.
 
-- :func:`output_folder`: build an output folder under a temporary name and move it into place;
-- :func:`provenance`: software versions, command line and time for every output's record;
-- :func:`write_exr`, :func:`read_exr`: float32 EXR frames with header attributes;
-- :class:`VideoWriter`, :func:`read_video`: the H.264 display video and the FFV1 lossless video,
-  streamed frame by frame, and any video read back with PyAV;
-- :func:`open_frames`: render folders, EXR/PNG/TIFF sequences and videos as frames to measure.
+Contract: files in and out, nothing of the physics. Loaded lazily (the codec libraries take a
+while to import); the names it reads and writes are in :mod:`~flickervideo.io.formats`.
+
+- :func:`output_folder` (:mod:`~flickervideo.io.outdir`): a folder that appears whole or not at
+  all; :func:`atomic_path` (:mod:`~flickervideo.io.atomic`) the same for one file;
+- :func:`provenance`, :func:`write_json` (:mod:`~flickervideo.io.provenance`);
+- :func:`write_exr`, :func:`read_exr` (:mod:`~flickervideo.io.exr`): float32 EXR frames;
+- :class:`VideoWriter` (:mod:`~flickervideo.io.video_writer`), :func:`read_video`
+  (:mod:`~flickervideo.io.video_reader`): H.264 and FFV1 videos through PyAV;
+- :func:`open_frames` (:mod:`~flickervideo.io.frames`): render folders, EXR/PNG/TIFF sequences
+  and videos as frames to measure;
+- :mod:`~flickervideo.io.writers`: the writers of a render, one per format, behind one protocol.
 """
 
-from .exr import EXR_COMPRESSIONS, read_exr, write_exr
-from .frames import FRAME_KINDS, SEQUENCE_EXTENSIONS, VIDEO_EXTENSIONS, FrameSource, open_frames
-from .manifest import provenance, write_json
-from .outdir import output_folder
-from .video import (
-    READ_FORMATS,
-    VIDEO_CODECS,
-    X264_PRESETS,
-    VideoInfo,
-    VideoReader,
-    VideoWriter,
-    frame_rate,
-    read_video,
-)
+import lazy_loader as _lazy
 
-__all__ = [
-    "EXR_COMPRESSIONS",
-    "FRAME_KINDS",
-    "READ_FORMATS",
-    "SEQUENCE_EXTENSIONS",
-    "VIDEO_CODECS",
-    "VIDEO_EXTENSIONS",
-    "X264_PRESETS",
-    "FrameSource",
-    "VideoInfo",
-    "VideoReader",
-    "VideoWriter",
-    "frame_rate",
-    "open_frames",
-    "output_folder",
-    "provenance",
-    "read_exr",
-    "read_video",
-    "write_exr",
-    "write_json",
-]
+__getattr__, __dir__, __all__ = _lazy.attach_stub(__name__, __file__)

@@ -27,7 +27,6 @@ from __future__ import annotations
 import contextlib
 import io
 import os
-import uuid
 from collections.abc import Mapping
 from fractions import Fraction
 from pathlib import Path
@@ -39,11 +38,10 @@ import OpenEXR
 
 from .._checks import show, validate_choice
 from ..errors import InputError, ParameterError
+from .atomic import atomic_path
+from .formats import EXR_COMPRESSIONS
 
 __all__ = ["EXR_COMPRESSIONS", "read_exr", "write_exr"]
-
-#: The lossless OpenEXR compressions, by name (``"zip"`` is the default of :func:`write_exr`).
-EXR_COMPRESSIONS = ("none", "rle", "zips", "zip", "piz")
 
 _COMPRESSION_CODES = {
     "none": OpenEXR.NO_COMPRESSION,
@@ -125,17 +123,11 @@ def write_exr(
     for key, value in (attributes or {}).items():
         header[key] = _attribute_value(key, value)
     target = Path(path)
-    tmp = target.parent / f".{target.name}.partial-{uuid.uuid4().hex[:8]}.exr"
     try:
-        with OpenEXR.File(header, pixels) as f:
+        with atomic_path(target) as tmp, OpenEXR.File(header, pixels) as f:
             f.write(str(tmp))
-        os.replace(tmp, target)
-    except BaseException as exc:
-        with contextlib.suppress(OSError):
-            tmp.unlink(missing_ok=True)
-        if isinstance(exc, (OSError, RuntimeError)):
-            raise InputError(f"{target}: cannot write the EXR file: {exc}") from exc
-        raise
+    except (OSError, RuntimeError) as exc:
+        raise InputError(f"{target}: cannot write the EXR file: {exc}") from exc
 
 
 def read_exr(path: PathLike) -> tuple[dict[str, npt.NDArray[np.float32]], dict[str, Any]]:

@@ -16,13 +16,12 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from ..display import from_display
 from ..errors import InputError
+from ..isp.display import from_display
+from ..isp.luminance import rec709_luma
 from .exr import read_exr
 
 __all__ = ["read_image_linear"]
-
-_LUMA_709 = (0.2126, 0.7152, 0.0722)
 
 
 def read_image_linear(
@@ -59,7 +58,7 @@ def read_image_linear(
             img = channels["Y"].astype(np.float64)
         elif all(c in channels for c in "RGB"):
             r, g, b = (channels[c].astype(np.float64) for c in "RGB")
-            img = _LUMA_709[0] * r + _LUMA_709[1] * g + _LUMA_709[2] * b
+            img = rec709_luma(r, g, b)
         else:
             img = next(iter(channels.values())).astype(np.float64)
         enc = "linear"
@@ -82,7 +81,7 @@ def read_image_linear(
             lin = raw.astype(np.float64) / (2**bits - 1)
         if lin.ndim == 3:
             b, g, r = (lin[..., i] for i in range(3))  # OpenCV order; alpha ignored
-            lin = _LUMA_709[0] * r + _LUMA_709[1] * g + _LUMA_709[2] * b
+            lin = rec709_luma(r, g, b)
         img = lin
     else:
         raise InputError(f"{p}: unsupported image type {ext!r} (use .png, .tif, .tiff or .exr)")

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import os
 import shutil
-import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import InputError
+from .atomic import temporary_name
 
 __all__ = ["output_folder"]
 
@@ -57,7 +57,7 @@ def output_folder(
         target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{target.parent}: cannot create the output folder: {exc}") from None
-    tmp = target.parent / f".{target.name}.partial-{uuid.uuid4().hex[:8]}"
+    tmp = temporary_name(target)
     tmp.mkdir()
     try:
         yield tmp
@@ -66,7 +66,7 @@ def output_folder(
         raise
     old = None
     if target.exists():
-        old = target.parent / f".{target.name}.old-{uuid.uuid4().hex[:8]}"
+        old = temporary_name(target, kind="old")
         os.replace(target, old)
     os.replace(tmp, target)
     if old is not None:

@@ -39,10 +39,11 @@ import numpy.typing as npt
 from .._checks import check_non_negative
 from ..errors import ParameterError
 
-__all__ = ["FloatArray", "Light", "PeriodicLight"]
+__all__ = ["FloatArray", "Light", "PeriodicLight", "check_lights", "combiner", "plot_times"]
 
 FloatArray = npt.NDArray[np.float64]
 _F = TypeVar("_F", bound=Callable[..., Any])
+_T = TypeVar("_T", bound=type)
 
 # Elements processed per block in the periodic integral: small enough that the temporaries of
 # one block stay in the CPU cache, large enough that the per-call overhead of numpy vanishes.
@@ -74,6 +75,21 @@ def as_time(t: npt.ArrayLike, name: str = "t") -> FloatArray:
 def _scalar_or_array(out: FloatArray) -> Any:
     """Return a 0-d result as a numpy float64 scalar, other shapes unchanged."""
     return out[()] if out.ndim == 0 else out
+
+
+# Sum and Scaled live in light/combine.py, which builds on this module; they register here so
+# that ``a + b`` and ``k * a`` can make them without an import cycle.
+_COMBINERS: dict[str, Callable[..., Any]] = {}
+
+
+def combiner(name: str) -> Callable[[_T], _T]:
+    """Register the class that ``+`` (``"sum"``) or ``*`` (``"scaled"``) on lights builds."""
+
+    def register(cls: _T) -> _T:
+        _COMBINERS[name] = cls
+        return cls
+
+    return register
 
 
 class Light(abc.ABC):
@@ -157,25 +173,19 @@ class Light(abc.ABC):
     def __add__(self, other: object) -> Light:
         if not isinstance(other, Light):
             return NotImplemented
-        from .combine import Sum
-
-        return Sum((self, other))
+        return _COMBINERS["sum"]((self, other))
 
     def __radd__(self, other: object) -> Light:
         if isinstance(other, (int, float)) and other == 0:  # sum([...]) starts from 0
             return self
         if not isinstance(other, Light):
             return NotImplemented
-        from .combine import Sum
-
-        return Sum((other, self))
+        return _COMBINERS["sum"]((other, self))
 
     def __mul__(self, factor: object) -> Light:
         if not isinstance(factor, (int, float)) or isinstance(factor, bool):
             return NotImplemented
-        from .combine import Scaled
-
-        return Scaled(self, factor=float(factor))
+        return _COMBINERS["scaled"](self, factor=float(factor))
 
     __rmul__ = __mul__
 
@@ -286,10 +296,25 @@ def check_level(offset: Any, contrast: Any) -> tuple[float, float]:
     return check_non_negative("offset", offset), check_non_negative("contrast", contrast)
 
 
-def flatten_lights(lights: Iterable[Any], name: str) -> tuple[Light, ...]:
+def check_lights(lights: Iterable[Any], name: str) -> tuple[Light, ...]:
     """Return ``lights`` as a tuple, refusing anything that is not a :class:`Light`."""
     out = tuple(lights)
     for i, light in enumerate(out):
         if not isinstance(light, Light):
-            raise ParameterError(f"{name}[{i}] must be a Light, got {light!r}")
+            raise ParameterError.of(f"{name}[{i}]", f"must be a Light, got {light!r}")
     return out
+
+
+def plot_times(light: Light, t_start: float, t_end: float, *, n: int = 4000) -> FloatArray:
+    """Times at which to draw a light: a uniform grid plus each breakpoint and a point before it.
+
+    The point just before a breakpoint makes jumps vertical. A light with more than 20 n
+    breakpoints in the span (a very fast one) is drawn on the grid alone, which shows its
+    envelope. For drawing only: integrals never sample.
+    """
+    bp = light.breakpoints(t_start, t_end)
+    if bp.size > 20 * n:
+        bp = np.empty(0)
+    eps = 1e-9 * (t_end - t_start)
+    t = np.concatenate([np.linspace(t_start, t_end, n), bp, bp - eps])
+    return np.unique(t[(t >= t_start) & (t <= t_end)])

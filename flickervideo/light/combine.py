@@ -20,7 +20,15 @@ import numpy.typing as npt
 
 from .._checks import check_finite, check_interval, check_non_negative, check_positive, show
 from ..errors import ParameterError
-from .base import FloatArray, Light, _scalar_or_array, as_time, flatten_lights, quiet_nonfinite
+from .base import (
+    FloatArray,
+    Light,
+    _scalar_or_array,
+    as_time,
+    check_lights,
+    combiner,
+    quiet_nonfinite,
+)
 
 __all__ = ["Blink", "Scaled", "Schedule", "Sum"]
 
@@ -43,6 +51,7 @@ def _common_period(lights: Sequence[Light]) -> float | None:
     return None
 
 
+@combiner("sum")
 @dataclass(frozen=True)
 class Sum(Light):
     """The sum of lights, L(t) = sum_i L_i(t).
@@ -61,7 +70,7 @@ class Sum(Light):
     kind = "sum"
 
     def __post_init__(self) -> None:
-        lights = flatten_lights(self.lights, "lights")
+        lights = check_lights(self.lights, "lights")
         if not lights:
             raise ParameterError("lights must hold at least one light, got none")
         flat: list[Light] = []
@@ -103,6 +112,7 @@ class Sum(Light):
         return {"kind": self.kind, "lights": [x.to_dict() for x in self.lights]}
 
 
+@combiner("scaled")
 @dataclass(frozen=True)
 class Scaled(Light):
     """A light scaled by a non-negative factor, L(t) = factor * L_light(t).
@@ -121,7 +131,7 @@ class Scaled(Light):
     kind = "scaled"
 
     def __post_init__(self) -> None:
-        flatten_lights([self.light], "light")
+        check_lights([self.light], "light")
         object.__setattr__(self, "factor", check_non_negative("factor", self.factor))
 
     @quiet_nonfinite
@@ -179,7 +189,7 @@ class Schedule(Light):
     kind = "schedule"
 
     def __post_init__(self) -> None:
-        lights = flatten_lights(self.lights, "lights")
+        lights = check_lights(self.lights, "lights")
         if not lights:
             raise ParameterError("lights must hold at least one light, got none")
         times = tuple(
@@ -286,7 +296,7 @@ class Blink(Light):
     kind = "blink"
 
     def __post_init__(self) -> None:
-        flatten_lights([self.carrier], "carrier")
+        check_lights([self.carrier], "carrier")
         object.__setattr__(self, "frequency_hz", check_positive("frequency_hz", self.frequency_hz))
         object.__setattr__(
             self, "duty_cycle", check_interval("duty_cycle", self.duty_cycle, 0.0, 1.0)

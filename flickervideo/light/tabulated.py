@@ -9,8 +9,6 @@ time in seconds, level).
 
 from __future__ import annotations
 
-import csv
-import math
 import os
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,10 +17,11 @@ import numpy as np
 import numpy.typing as npt
 
 from .._checks import check_finite, check_positive, show
-from ..errors import InputError, ParameterError
+from .._csv import read_number_rows
+from ..errors import ParameterError
 from .base import FloatArray, PeriodicLight, check_level
 
-__all__ = ["Tabulated"]
+__all__ = ["Tabulated", "read_samples"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -127,44 +126,8 @@ class Tabulated(PeriodicLight):
         A first row that is not numeric is taken as a header. Other keyword arguments are those
         of :class:`Tabulated`. Errors name the file and the line.
         """
-        path = os.fspath(path)
-        try:
-            with open(path, newline="", encoding="utf-8") as fh:
-                rows = list(csv.reader(fh))
-        except OSError as exc:
-            raise InputError(f"{path}: cannot read the waveform CSV: {exc.strerror}") from None
-        times: list[float] = []
-        levels: list[float] = []
-        for lineno, row in enumerate(rows, start=1):
-            cells = [c.strip() for c in row]
-            if not cells or all(c == "" for c in cells) or cells[0].startswith("#"):
-                continue
-            if len(cells) < 2:
-                raise ParameterError(
-                    f"{path}, line {lineno}: expected two columns (time_s, level), got {row!r}"
-                )
-            try:
-                tv, lv = float(cells[0]), float(cells[1])
-            except ValueError:
-                if not times and lineno == _first_content_line(rows):
-                    continue  # header
-                raise ParameterError(
-                    f"{path}, line {lineno}: time and level must be numbers, got {row!r}"
-                ) from None
-            if not (math.isfinite(tv) and math.isfinite(lv)):
-                raise ParameterError(f"{path}, line {lineno}: values must be finite, got {row!r}")
-            if times and tv <= times[-1]:
-                raise ParameterError(
-                    f"{path}, line {lineno}: time must be strictly increasing, got {show(tv)} "
-                    f"after {times[-1]!r}"
-                )
-            if lv < 0:
-                raise ParameterError(f"{path}, line {lineno}: level must be >= 0, got {show(lv)}")
-            times.append(tv)
-            levels.append(lv)
-        if len(times) < 2:
-            raise ParameterError(f"{path}: needs at least 2 samples, got {len(times)}")
-        return cls(time_s=tuple(times), level=tuple(levels), **kwargs)
+        times, levels = read_samples(path)
+        return cls(time_s=times, level=levels, **kwargs)
 
     # -- unit waveform --------------------------------------------------------------------------
     def _w(self, x: FloatArray) -> FloatArray:
@@ -203,9 +166,27 @@ def _vector(name: str, values: npt.ArrayLike) -> FloatArray:
     return arr
 
 
-def _first_content_line(rows: list[list[str]]) -> int:
-    for lineno, row in enumerate(rows, start=1):
-        cells = [c.strip() for c in row]
-        if cells and any(cells) and not cells[0].startswith("#"):
-            return lineno
-    return 0
+def read_samples(path: str | os.PathLike[str]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The (time_s, level) samples of a waveform CSV, checked row by row.
+
+    Times must increase strictly and levels be >= 0; at least 2 samples. Errors name the file
+    and the line (:func:`~flickervideo._csv.read_number_rows` for the rules of the format).
+    """
+    name = os.fspath(path)
+    times: list[float] = []
+    levels: list[float] = []
+    for lineno, (tv, lv) in read_number_rows(
+        name, what="waveform", columns=("time_s", "level"), extra=True
+    ):
+        if times and tv <= times[-1]:
+            raise ParameterError(
+                f"{name}, line {lineno}: time must be strictly increasing, got {show(tv)} "
+                f"after {times[-1]!r}"
+            )
+        if lv < 0:
+            raise ParameterError(f"{name}, line {lineno}: level must be >= 0, got {show(lv)}")
+        times.append(tv)
+        levels.append(lv)
+    if len(times) < 2:
+        raise ParameterError(f"{name}: needs at least 2 samples, got {len(times)}")
+    return tuple(times), tuple(levels)

@@ -5,6 +5,7 @@
 - :func:`json_schema` is the scene schema as a JSON Schema, for editors.
 """
 
+from ..io.formats import FORMATS
 from .load import DEFAULT_SCENE, default_scene_path, load_scene, scene_from_dict
 from .model import (
     ROI,
@@ -16,7 +17,7 @@ from .model import (
     OutputOptions,
     Scene,
 )
-from .schema import FORMATS, json_schema
+from .schema import json_schema
 
 __all__ = [
     "DEFAULT_SCENE",

@@ -23,13 +23,15 @@ import yaml
 from ..errors import FlickerVideoError, InputError, ParameterError, SceneError
 from ..geometry import Circle, Polygon, Rect
 from ..io.image import read_image_linear
+from ..isp.merge import check_merge
 from ..light.base import Light
 from ..light.constant import Constant
 from ..light.registry import KINDS
 from ..light.tabulated import Tabulated
+from ..sensor.adc import ADC
 from ..sensor.cfa import CFA
-from ..sensor.hdr import check_merge, exposure_offsets
-from ..sensor.pixel import ADC, PixelParams
+from ..sensor.hdr import exposure_offsets
+from ..sensor.pixel import PixelParams
 from ..spectral import filter_transmittance, normalise, quantum_efficiency, spectrum
 from .model import (
     HDR,

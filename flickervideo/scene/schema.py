@@ -17,30 +17,16 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ..display import TONEMAPS, TRANSFERS
 from ..errors import SceneError
-from ..io.exr import EXR_COMPRESSIONS
+from ..io.formats import EXR_COMPRESSIONS, FORMATS, X264_PRESETS
+from ..isp.display import TRANSFERS
+from ..isp.tonemap import TONEMAPS
 from ..light.ac import DIMMINGS, RECTIFICATIONS
 from ..light.pwm import EDGES
 from ..light.registry import KINDS
 from ..sensor.hdr import HDR_TIMINGS
 
 __all__ = ["FORMATS", "SCENE_SPEC", "X264_PRESETS", "Key", "check_value", "json_schema"]
-
-#: Output formats of a render: EXR frames, the H.264 display video, the FFV1 lossless video.
-FORMATS = ("exr", "mp4", "mkv")
-#: libx264 presets.
-X264_PRESETS = (
-    "ultrafast",
-    "superfast",
-    "veryfast",
-    "faster",
-    "fast",
-    "medium",
-    "slow",
-    "slower",
-    "veryslow",
-)
 
 
 @dataclass(frozen=True)

@@ -1,33 +1,39 @@
-"""Pixel models.
+"""The sensor stage: mean photo-electrons of each pixel to the raw codes an ADC outputs.
 
-:mod:`~flickervideo.sensor.simple` is the seed paper's pixel: sensitivity as a scale factor and
-full well as a clip, in the paper's arbitrary unit. :mod:`~flickervideo.sensor.pixel` is the
-physical pixel chain (EMVA 1288's linear camera model in ISETCam's order): PRNU, dark current,
-shot, read, DSNU and row noise, full well, ADC and companding, with per-frame random generators.
-:mod:`~flickervideo.sensor.cfa` holds the colour filter arrays: geometry, planes, mosaic and
-demosaic; :mod:`~flickervideo.sensor.hdr` the multi-exposure timing and the alpha-blend merge.
+Contract: pure functions of arrays and frozen parameter objects; no scene, no files. Randomness
+comes from generators keyed by (seed, frame, exposure).
+
+- :mod:`~flickervideo.sensor.simple`: the seed paper's pixel (sensitivity as a scale, full well
+  as a clip), in the paper's arbitrary unit;
+- :mod:`~flickervideo.sensor.pixel`, :mod:`~flickervideo.sensor.noise`,
+  :mod:`~flickervideo.sensor.adc`: the physical chain of EMVA 1288 (PRNU, dark current, shot,
+  read, DSNU and row noise, full well, ADC and companding);
+- :mod:`~flickervideo.sensor.cfa`: colour filter arrays (tile, planes, mosaic);
+- :mod:`~flickervideo.sensor.hdr`: where each exposure of a multi-exposure row sits in time.
 """
 
-from .cfa import CFA, CFA_PATTERNS, CHANNEL_KINDS, Plane, demosaic, mosaic
-from .hdr import HDR_TIMINGS, alpha, alpha_merge, check_merge, exposure_offsets
-from .pixel import (
-    ADC,
-    DARK_REFERENCE_C,
-    DEFAULT_ADC,
+from .adc import ADC, DEFAULT_ADC
+from .cfa import CFA, CFA_PATTERNS, CHANNEL_KINDS, Plane, mosaic
+from .hdr import HDR_TIMINGS, exposure_offsets
+from .noise import (
     SHOT_NORMAL_THRESHOLD_E,
     FixedPatterns,
-    PixelParams,
-    dark_electrons,
-    expose,
     fixed_patterns,
     fixed_rng,
     frame_rng,
+    shot_noise,
+)
+from .pixel import (
+    DARK_REFERENCE_C,
+    PixelParams,
+    dark_electrons,
+    expose,
     linear_dn,
     linear_saturation,
     saturation_code,
     saturation_dn,
 )
-from .simple import apply_full_well, apply_sensitivity
+from .simple import apply_full_well, apply_sensitivity, check_full_well
 
 __all__ = [
     "ADC",
@@ -41,13 +47,10 @@ __all__ = [
     "FixedPatterns",
     "PixelParams",
     "Plane",
-    "alpha",
-    "alpha_merge",
     "apply_full_well",
     "apply_sensitivity",
-    "check_merge",
+    "check_full_well",
     "dark_electrons",
-    "demosaic",
     "expose",
     "exposure_offsets",
     "fixed_patterns",
@@ -58,4 +61,5 @@ __all__ = [
     "mosaic",
     "saturation_code",
     "saturation_dn",
+    "shot_noise",
 ]

@@ -12,17 +12,17 @@ electrons per second per pixel per unit light level (DESIGN, "Data flows one way
 - :data:`CHANNEL_KINDS`, :func:`filter_transmittance`, :func:`quantum_efficiency`:
   representative colour-filter and IR-cut curves and a silicon QE, or measured CSV curves
   (:mod:`~flickervideo.spectral.filters`);
-- :func:`channel_weights`: the camera equation, photons to electrons
-  (:mod:`~flickervideo.spectral.weights`).
+The camera equation that turns these curves into electrons is the optics stage's
+:func:`~flickervideo.optics.channel_weights`.
 
 Examples
 --------
->>> from flickervideo import spectral
+>>> from flickervideo import optics, spectral
 >>> red = spectral.normalise(spectral.spectrum({"peak_nm": 625, "fwhm_nm": 20}),
 ...                          luminance_cd_m2=1000.0)
 >>> filters = [spectral.filter_transmittance(k) for k in "RGB"]
->>> w = spectral.channel_weights(red[None], filters, spectral.quantum_efficiency(),
-...                              pixel_pitch_um=3.0, f_number=2.0)
+>>> w = optics.channel_weights(red[None], filters, spectral.quantum_efficiency(),
+...                            pixel_pitch_um=3.0, f_number=2.0)
 >>> w.shape
 (1, 3)
 """
@@ -38,7 +38,6 @@ from .spd import (
     radiance_per_unit,
     spectrum,
 )
-from .weights import channel_weights
 
 __all__ = [
     "CHANNEL_KINDS",
@@ -47,7 +46,6 @@ __all__ = [
     "SPECTRUM_FORMS",
     "WAVELENGTHS_NM",
     "SpectrumSpec",
-    "channel_weights",
     "filter_transmittance",
     "integrate",
     "luminance_per_unit",

@@ -9,8 +9,6 @@ the file's range; :func:`check_wavelengths` validates a query wavelength array.
 
 from __future__ import annotations
 
-import csv
-import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -20,7 +18,8 @@ import numpy as np
 import numpy.typing as npt
 
 from .._checks import show
-from ..errors import InputError, ParameterError
+from .._csv import read_number_rows
+from ..errors import ParameterError
 from .grid import WAVELENGTHS_NM
 
 __all__ = ["check_wavelengths", "csv_curve", "read_csv_curve"]
@@ -57,40 +56,10 @@ def read_csv_curve(
         The samples, M >= 5.
     """
     name = os.fspath(path)
-    try:
-        with open(name, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(line.split("#", 1)[0] for line in fh))
-    except OSError as exc:
-        raise InputError(f"{name}: cannot read the {what} CSV: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{name}: the {what} CSV is not UTF-8 text") from None
     lo, hi = RANGE_NM
     wl: list[float] = []
     val: list[float] = []
-    seen_content = False
-    for lineno, row in enumerate(rows, start=1):
-        cells = [c.strip() for c in row]
-        while cells and cells[-1] == "":
-            cells.pop()
-        if not cells:
-            continue
-        first_content, seen_content = not seen_content, True
-        try:
-            numbers = [float(c) for c in cells]
-        except ValueError:
-            if first_content:
-                continue  # header row
-            raise ParameterError(
-                f"{name}, line {lineno}: wavelength_nm and {what} must be numbers, got {row!r}"
-            ) from None
-        if len(numbers) != 2:
-            raise ParameterError(
-                f"{name}, line {lineno}: expected two columns (wavelength_nm, {what}), "
-                f"got {len(numbers)}: {row!r}"
-            )
-        x, y = numbers
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise ParameterError(f"{name}, line {lineno}: values must be finite, got {row!r}")
+    for lineno, (x, y) in read_number_rows(name, what=what, columns=("wavelength_nm", what)):
         if not lo <= x <= hi:
             raise ParameterError(
                 f"{name}, line {lineno}: wavelength_nm must be in [{lo:g}, {hi:g}], got {show(x)}"

@@ -47,10 +47,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import colour
 import numpy as np
 import numpy.typing as npt
-from colour.colorimetry import SDS_LEFS_PHOTOPIC
 
 from .._checks import check_interval, check_positive, show
 from ..errors import ParameterError
@@ -88,12 +86,27 @@ _FORM_KEYS: tuple[frozenset[str], ...] = (
 )
 _KNOWN_KEYS = frozenset().union(*_FORM_KEYS)
 
-_SHAPE = colour.SpectralShape(_START_NM, _END_NM, _STEP_NM)
-_NAMED = (
-    ("colour.SDS_ILLUMINANTS", colour.SDS_ILLUMINANTS),
-    ("colour.SDS_LIGHT_SOURCES", colour.SDS_LIGHT_SOURCES),
-)
 _V_NAME = "CIE 1924 Photopic Standard Observer"
+
+
+def _colour() -> Any:
+    """colour-science, imported on first use (it takes seconds to import)."""
+    import colour
+
+    return colour
+
+
+def _shape() -> Any:
+    c = _colour()
+    return c.SpectralShape(_START_NM, _END_NM, _STEP_NM)
+
+
+def _named_tables() -> tuple[tuple[str, Any], ...]:
+    c = _colour()
+    return (
+        ("colour.SDS_ILLUMINANTS", c.SDS_ILLUMINANTS),
+        ("colour.SDS_LIGHT_SOURCES", c.SDS_LIGHT_SOURCES),
+    )
 
 
 def _ohno_fwhm_per_width() -> float:
@@ -274,25 +287,25 @@ def _from_mapping(spec: Mapping[str, Any], base: str | os.PathLike[str]) -> Floa
 
 
 def _blackbody(cct_k: float) -> FloatArray:
-    sd = colour.sd_blackbody(cct_k, _SHAPE)
+    sd = _colour().sd_blackbody(cct_k, _shape())
     return np.array(sd.values, dtype=np.float64)
 
 
 def _single_led(peak_nm: float, fwhm_nm: float) -> FloatArray:
-    sd = colour.sd_single_led(
-        peak_nm, _SHAPE, method="Ohno 2005", half_spectral_width=fwhm_nm / _OHNO_FWHM_PER_WIDTH
+    sd = _colour().sd_single_led(
+        peak_nm, _shape(), method="Ohno 2005", half_spectral_width=fwhm_nm / _OHNO_FWHM_PER_WIDTH
     )
     return np.array(sd.values, dtype=np.float64)
 
 
 @functools.lru_cache(maxsize=64)
 def _named(name: str) -> FloatArray:
-    for _, table in _NAMED:
+    for _, table in _named_tables():
         if name in table:
             sd = table[name].copy()
             shape = sd.shape
             if shape.interval != _STEP_NM:
-                sd.interpolate(colour.SpectralShape(shape.start, shape.end, _STEP_NM))
+                sd.interpolate(_colour().SpectralShape(shape.start, shape.end, _STEP_NM))
             out = np.interp(WAVELENGTHS_NM, sd.wavelengths, sd.values, left=0.0, right=0.0)
             out.setflags(write=False)
             return out
@@ -300,13 +313,13 @@ def _named(name: str) -> FloatArray:
 
 
 def _unknown_name_message(name: str) -> str:
-    keys = [str(k) for _, table in _NAMED for k in table]
+    keys = [str(k) for _, table in _named_tables() for k in table]
     by_lower = {k.lower(): k for k in keys}
     close = [by_lower[m] for m in difflib.get_close_matches(name.lower(), by_lower, n=5)]
     hint = f"close matches: {', '.join(repr(c) for c in close)}" if close else "no close match"
     if name.lower().endswith(".csv"):
         hint += f'; for a file write {{"csv": "{name}"}}'
-    tables = " and ".join(t for t, _ in _NAMED)
+    tables = " and ".join(t for t, _ in _named_tables())
     return (
         f"spectrum {name!r} is not a known SPD name ({hint}); the names are the keys of "
         f"{tables} (e.g. sorted(colour.SDS_LIGHT_SOURCES))"
@@ -320,7 +333,7 @@ def _photopic_v() -> FloatArray:
     Read by ``np.interp`` rather than ``SpectralDistribution.align``, whose default extrapolation
     repeats the end values instead of giving 0 (it matters only if the grid is widened).
     """
-    v = SDS_LEFS_PHOTOPIC[_V_NAME]
+    v = _colour().colorimetry.SDS_LEFS_PHOTOPIC[_V_NAME]
     out = np.interp(WAVELENGTHS_NM, v.wavelengths, v.values, left=0.0, right=0.0)
     out.setflags(write=False)
     return out

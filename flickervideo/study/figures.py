@@ -14,7 +14,7 @@ from collections.abc import Mapping
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..light.base import Light
+from ..light.base import Light, plot_times
 from ..metrics import MMP_REFERENCES
 from ..timing import ExposureTiming
 from .p2020 import ConfigResult, StudyResult
@@ -27,14 +27,6 @@ _REF_LABELS = {
     "segment_mean": "segment mean (beta ref. impl.)",
 }
 _REF_STYLE = {"on_level": ":", "dc_equivalent": "--", "segment_mean": "-."}
-
-
-def _plot_times(light: Light, t_start: float, t_end: float, n: int = 6000) -> np.ndarray:
-    """Plot times: a uniform grid plus each breakpoint and a point just before it (jumps)."""
-    bp = light.breakpoints(t_start, t_end)
-    eps = 1e-9 * (t_end - t_start)
-    t = np.concatenate([np.linspace(t_start, t_end, n), bp, bp - eps])
-    return np.unique(t[(t >= t_start) & (t <= t_end)])
 
 
 def waveform_figure(
@@ -58,7 +50,7 @@ def waveform_figure(
     e = float(t1[0] - t0[0])
     zoom = (float(t0[0]) - 0.25 * e, float(t1[0]) + 0.25 * e)
     for ax, (a, b) in ((ax_all, span), (ax_zoom, zoom)):
-        t = _plot_times(light, a, b)
+        t = plot_times(light, a, b, n=6000)
         ax.plot(1e3 * t, light.value(t), color="tab:orange", lw=1.0, label="light L(t)")
         for k, (w0, w1) in enumerate(zip(t0, t1, strict=True)):
             if w1 >= a and w0 <= b:

@@ -13,20 +13,11 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from .errors import ParameterError
-from .light.base import Light
-from .scene.model import Scene
+from ..errors import ParameterError
+from ..light.base import Light, plot_times
+from ..scene.model import Scene
 
 __all__ = ["timing_diagram"]
-
-
-def _plot_times(light: Light, a: float, b: float, n: int = 4000) -> np.ndarray:
-    bp = light.breakpoints(a, b)
-    if bp.size > 20 * n:  # a very fast light: the uniform grid shows its envelope
-        bp = np.empty(0)
-    eps = 1e-9 * (b - a)
-    t = np.concatenate([np.linspace(a, b, n), bp, bp - eps])
-    return np.unique(t[(t >= a) & (t <= b)])
 
 
 def timing_diagram(
@@ -92,7 +83,7 @@ def timing_diagram(
     axes = np.atleast_1d(axes)
     top, bottom = sel_rows[0], sel_rows[-1]
     for ax, (name, light) in zip(axes[:-1], panels, strict=True):
-        t = _plot_times(light, a, b)
+        t = plot_times(light, a, b)
         ax.plot(1e3 * t, light.value(t), color="tab:orange", lw=0.9)
         for k in range(frames):
             for j, colour in ((0, "tab:blue"), (-1, "tab:green")):

@@ -41,7 +41,7 @@ import numpy.typing as npt
 
 from .._checks import check_interval, check_positive
 from ..errors import ParameterError
-from .grid import _WEIGHTS_NM, WAVELENGTHS_NM, FloatArray
+from ..spectral.grid import _WEIGHTS_NM, WAVELENGTHS_NM, FloatArray
 
 __all__ = ["channel_weights"]
 

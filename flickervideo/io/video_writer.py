@@ -1,9 +1,8 @@
-"""Video files: a streaming writer (H.264 display video, FFV1 lossless video) and a reader.
+"""Video files written frame by frame: the H.264 display video and the FFV1 lossless video.
 
-Exports :class:`VideoWriter`, :func:`read_video`, :class:`VideoReader`, :class:`VideoInfo`,
-:func:`frame_rate` and the registries :data:`VIDEO_CODECS`, :data:`X264_PRESETS`,
-:data:`READ_FORMATS`. Both directions go through PyAV (FFmpeg's libavformat and libavcodec);
-frames are encoded and decoded one at a time, so memory does not grow with the length of a video.
+Exports :class:`VideoWriter` and :func:`frame_rate` (the names of the codecs and presets are in
+:mod:`~flickervideo.io.formats`). PyAV (FFmpeg's libavformat and libavcodec) encodes one frame
+at a time, so memory does not grow with the length of a video.
 
 The two kinds of file the writer makes:
 
@@ -37,9 +36,6 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-import uuid
-from collections.abc import Iterator
-from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from types import TracebackType
@@ -53,31 +49,13 @@ from av.container import OutputContainer
 from av.video.reformatter import ColorPrimaries, ColorRange, Colorspace, ColorTrc, Interpolation
 from av.video.stream import VideoStream
 
-from .._checks import check_interval, show, validate_choice
-from ..display import TRANSFERS
+from .._checks import check_interval, one_of, show, validate_choice
 from ..errors import InputError, ParameterError
+from ..isp.display import TRANSFERS
+from .atomic import temporary_name
+from .formats import VIDEO_CODECS, X264_PRESETS
 
-__all__ = [
-    "READ_FORMATS",
-    "VIDEO_CODECS",
-    "X264_PRESETS",
-    "VideoInfo",
-    "VideoReader",
-    "VideoWriter",
-    "frame_rate",
-    "read_video",
-]
-
-#: Codecs of :class:`VideoWriter`: the H.264 display video and the FFV1 lossless video.
-VIDEO_CODECS = ("h264", "ffv1")
-#: libx264 presets, fastest first.
-X264_PRESETS = (
-    "ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower",
-    "veryslow",
-)  # fmt: skip
-#: Pixel layouts :func:`read_video` can deliver: 8-bit RGB or BGR (R, C, 3), 8-bit grey (R, C),
-#: 16-bit grey (R, C), 16-bit RGB or BGR (R, C, 3).
-READ_FORMATS = ("rgb24", "bgr24", "gray", "gray16le", "rgb48le", "bgr48le")
+__all__ = ["VideoWriter", "frame_rate"]
 
 # codec -> (FFmpeg encoder, container format, file extension, pixel format)
 _CODECS = {
@@ -153,10 +131,7 @@ def _trc(transfer: Any) -> ColorTrc:
     ):
         gamma = check_interval("transfer gamma", transfer, 0.0, math.inf)
         return _GAMMA_TRC.get(gamma, ColorTrc.UNSPECIFIED)
-    listed = ", ".join(repr(c) for c in TRANSFERS)
-    raise ParameterError(
-        f"transfer {show(transfer)} is invalid, it must be one of ({listed}) or a gamma > 0"
-    )
+    raise one_of("transfer", transfer, TRANSFERS, more="or a gamma > 0")
 
 
 class VideoWriter:
@@ -236,7 +211,7 @@ class VideoWriter:
             self._coded = (self.height + self.height % 2, self.width + self.width % 2)
         else:
             self._coded = (self.height, self.width)
-        self._tmp = self.path.parent / f".{self.path.name}.partial-{uuid.uuid4().hex[:8]}{ext}"
+        self._tmp = temporary_name(self.path)
         self._time_base = 1 / self.fps
         self._done = False
         try:
@@ -381,155 +356,3 @@ class VideoWriter:
                 container.close()
         with contextlib.suppress(OSError):
             self._tmp.unlink(missing_ok=True)
-
-
-@dataclass(frozen=True)
-class VideoInfo:
-    """What a video file's first video stream says about itself.
-
-    Attributes
-    ----------
-    path : Path
-        The file.
-    codec : str
-        FFmpeg's name of the codec (``"h264"``, ``"ffv1"``, ``"mjpeg"``, ...).
-    width, height : int
-        Frame size in pixels (columns, rows).
-    fps : float or None
-        Average frame rate in frames per second, None if the container does not say.
-    frames : int or None
-        Number of frames if the container records it (MP4, AVI), None if not (Matroska).
-    pix_fmt : str
-        FFmpeg's pixel format of the decoded frames (``"yuv420p"``, ``"gray16le"``, ...).
-    """
-
-    path: Path
-    codec: str
-    width: int
-    height: int
-    fps: float | None
-    frames: int | None
-    pix_fmt: str
-
-
-class VideoReader:
-    """A video file's stream info and its frames, decoded one at a time.
-
-    Made by :func:`read_video`. Iterating opens the file, yields one ndarray per frame and
-    closes the file at the end (or when the iteration is abandoned and collected); each
-    iteration starts again from the first frame. No file stays open between iterations.
-
-    Attributes
-    ----------
-    info : VideoInfo
-        The stream info.
-    format : str
-        The pixel layout of the frames (:data:`READ_FORMATS`).
-    """
-
-    def __init__(self, info: VideoInfo, format: str) -> None:
-        self.info = info
-        self.format = format
-
-    def __iter__(self) -> Iterator[npt.NDArray[Any]]:
-        """Yield the frames: (R, C, 3) for RGB/BGR layouts, (R, C) for grey; uint8 or uint16."""
-        for k, vf in enumerate(self._decode()):
-            try:
-                image = _frame_array(vf, self.format)
-            except (av.error.FFmpegError, ValueError) as exc:
-                path = self.info.path
-                raise InputError(
-                    f"{path}: cannot convert frame {k} to {self.format}: {exc}"
-                ) from exc
-            yield image
-
-    def count(self) -> int:
-        """Return the number of frames, by decoding the whole stream (slow for long videos)."""
-        return sum(1 for _ in self._decode())
-
-    def _decode(self) -> Iterator[av.VideoFrame]:
-        path = self.info.path
-        k = 0
-        try:
-            with av.open(str(path)) as container:
-                for vf in container.decode(container.streams.video[0]):
-                    yield vf
-                    k += 1
-        except (av.error.FFmpegError, OSError) as exc:
-            raise InputError(f"{path}: cannot decode frame {k}: {exc}") from exc
-
-
-def _frame_array(vf: av.VideoFrame, layout: str) -> npt.NDArray[Any]:
-    """The frame as an array; Y'CbCr is converted with the frame's own matrix and range."""
-    if vf.format.name == layout:
-        return vf.to_ndarray()
-    return vf.to_ndarray(format=layout, src_color_range=vf.color_range)
-
-
-def _bits(pix_fmt: str) -> int:
-    try:
-        return max(c.bits for c in av.VideoFormat(pix_fmt).components)
-    except (ValueError, av.error.FFmpegError):  # an unknown format: assume 8 bits
-        return 8
-
-
-def _is_grey(pix_fmt: str) -> bool:
-    return pix_fmt.startswith(("gray", "ya"))
-
-
-def read_video(path: PathLike, *, format: str | None = None) -> VideoReader:
-    """Open a video file for frame-by-frame decoding with PyAV.
-
-    Parameters
-    ----------
-    path : path-like
-        Any video FFmpeg can read (MP4, MKV, AVI, MOV, WebM, ...); its first video stream is
-        used.
-    format : {"rgb24", "bgr24", "gray", "gray16le", "rgb48le", "bgr48le"}, optional
-        The pixel layout of the frames. Default: ``"gray16le"`` (uint16 (R, C)) for grey
-        streams of more than 8 bits, ``"rgb48le"`` (uint16 (R, C, 3)) for colour streams of
-        more than 8 bits, ``"rgb24"`` (uint8 (R, C, 3)) for everything else.
-
-    Returns
-    -------
-    VideoReader
-        ``.info`` (:class:`VideoInfo`) and iteration over the frames.
-
-    Raises
-    ------
-    InputError
-        When the file does not exist, cannot be opened as a video, or has no video stream
-        (the message names the path).
-    ParameterError
-        For an unknown ``format``.
-    """
-    if format is not None:
-        validate_choice("format", format, READ_FORMATS)
-    source = Path(path)
-    if not source.is_file():
-        raise InputError(f"{source}: no such video file")
-    try:
-        with av.open(str(source)) as container:
-            if not container.streams.video:
-                raise InputError(f"{source}: the file has no video stream")
-            stream = container.streams.video[0]
-            ctx = stream.codec_context
-            rate = stream.average_rate or stream.guessed_rate or stream.base_rate
-            pix_fmt = ctx.pix_fmt or ""
-            info = VideoInfo(
-                path=source,
-                codec=ctx.name,
-                width=int(ctx.width),
-                height=int(ctx.height),
-                fps=float(rate) if rate else None,
-                frames=int(stream.frames) if stream.frames else None,
-                pix_fmt=pix_fmt,
-            )
-    except (av.error.FFmpegError, OSError) as exc:
-        if isinstance(exc, InputError):
-            raise
-        raise InputError(f"{source}: cannot open as a video: {exc}") from exc
-    if format is None:
-        deep = _bits(pix_fmt) > 8
-        format = ("gray16le" if _is_grey(pix_fmt) else "rgb48le") if deep else "rgb24"
-    return VideoReader(info, format)

@@ -1,0 +1,42 @@
+from . import (
+    cli,
+    geometry,
+    io,
+    isp,
+    light,
+    measure,
+    metrics,
+    optics,
+    render,
+    report,
+    scene,
+    sensor,
+    spectral,
+    study,
+    timing,
+)
+from ._version import __version__
+from .errors import FlickerVideoError, InputError, ParameterError, SceneError
+
+__all__ = [
+    "FlickerVideoError",
+    "InputError",
+    "ParameterError",
+    "SceneError",
+    "__version__",
+    "cli",
+    "geometry",
+    "io",
+    "isp",
+    "light",
+    "measure",
+    "metrics",
+    "optics",
+    "render",
+    "report",
+    "scene",
+    "sensor",
+    "spectral",
+    "study",
+    "timing",
+]
