@@ -317,8 +317,8 @@ def sensor_frame(
             linear,
             ratios=ratios,
             saturations=sats,
-            start=scene.hdr.merge_start,
-            end=scene.hdr.merge_end,
+            start=scene.hdr.merge.start,
+            end=scene.hdr.merge.end,
         )
     out["hdr"] = merged
     planes = demosaic(merged, sensor.cfa)
@@ -377,8 +377,8 @@ def display_image(plan: RenderPlan, channels: dict[str, npt.NDArray[np.float32]]
     sensor = scene.sensor
     assert sensor is not None
     params = sensor.pixels[0]
-    middle = scene.output.tonemap_middle or linear_saturation(params)
-    op, transfer = scene.output.tonemap, scene.output.display_transfer
+    middle = scene.output.display.middle_value or linear_saturation(params)
+    op, transfer = scene.output.display.tonemap, scene.output.display.transfer
     if plan.white_balance is not None:
         wb = plan.white_balance
         signal = np.stack([channels[c] * np.float32(wb[c]) for c in ("R", "G", "B")], axis=-1)
@@ -507,7 +507,7 @@ def render(
             "format 'mkv' stores raw.e0 as 16-bit codes; the ADC has "
             f"{scene.sensor.pixels[0].adc.bits} bits: use exr"
         )
-    white = scene.output.display_white or scene.max_signal_au() or 1.0
+    white = scene.output.display.white_value or scene.max_signal_au() or 1.0
     white16 = scene.output.lossless_white or white
     roi_names = tuple(r.name for r in scene.rois)
     series = np.zeros((cam.frames, len(roi_names), n_exp))
@@ -523,9 +523,9 @@ def render(
                 width=cam.width,
                 height=cam.height,
                 codec="h264",
-                crf=scene.output.crf,
-                preset=scene.output.preset,
-                transfer=scene.output.display_transfer,
+                crf=scene.output.video.crf,
+                preset=scene.output.video.preset,
+                transfer=scene.output.display.transfer,
             )
             writers.append(mp4)
             files.append("video.mp4")
@@ -547,7 +547,7 @@ def render(
         def display_frame(channels: dict[str, npt.NDArray[np.float32]]) -> Any:
             if physical:
                 return display_image(plan, channels)
-            return to_display(channels["Y"], white=white, transfer=scene.output.display_transfer)
+            return to_display(channels["Y"], white=white, transfer=scene.output.display.transfer)
 
         def write_outputs(k: int, item: tuple[dict[str, npt.NDArray[np.float32]], Any]) -> None:
             channels, shown = item
@@ -709,7 +709,7 @@ def _write_manifest(
     sens = scene.sensitivities
     rois_json = {
         "rois": [r.to_dict() for r in scene.rois],
-        **m.to_dict(),
+        **m.model_dump(),
         "source": "flickervideo render",
         "scene": scene.name,
     }
@@ -768,8 +768,8 @@ def _write_manifest(
                 "codec": "h264",
                 "pix_fmt": "yuv420p",
                 "content": "merged HDR, tone-mapped",
-                "tonemap": scene.output.tonemap,
-                "transfer": scene.output.display_transfer,
+                "tonemap": scene.output.display.tonemap,
+                "transfer": scene.output.display.transfer,
                 "white_balance": plan.white_balance,
             }
             if "mp4" in fmts
@@ -789,7 +789,7 @@ def _write_manifest(
                 "codec": "h264",
                 "pix_fmt": "yuv420p",
                 "display_white_au": white,
-                "transfer": scene.output.display_transfer,
+                "transfer": scene.output.display.transfer,
                 "mapping": "code = round(255 * oetf(clip(x / white, 0, 1)))",
             }
             if "mp4" in fmts

@@ -73,10 +73,11 @@ class ExposureTiming:
         period = 1.0 / fps
         for i, (off, exp) in enumerate(zip(offsets, exposures, strict=True)):
             if off + exp > period * (1 + 1e-9):
-                raise ParameterError(
-                    f"exposure {i} ends {1e3 * (off + exp):g} ms after the row's start, after "
-                    f"the next frame begins (frame period {1e3 * period:g} ms at {fps:g} fps): "
-                    "shorten the exposure or lower fps"
+                raise ParameterError.of(
+                    f"exposures_s[{i}]",
+                    f"ends {1e3 * (off + exp):.6g} ms after the row's start, after the next frame "
+                    f"begins (frame period {1e3 * period:.6g} ms at {fps:g} fps): shorten the "
+                    "exposure or lower fps",
                 )
         object.__setattr__(self, "fps", fps)
         object.__setattr__(self, "exposures_s", exposures)
@@ -93,6 +94,23 @@ class ExposureTiming:
     def frame_period_s(self) -> float:
         """1 / fps, in seconds."""
         return 1.0 / self.fps
+
+    def check_readout(self, rows: int) -> None:
+        """Refuse a readout of ``rows`` rows (rows x line time) that does not fit a frame period.
+
+        Raises
+        ------
+        ParameterError
+            About ``line_time_s``, naming the rows, the line time and the period.
+        """
+        period = 1.0 / self.fps
+        readout = rows * self.line_time_s
+        if readout > period * (1 + 1e-9):
+            raise ParameterError.of(
+                "line_time_s",
+                f"{rows} rows x {1e6 * self.line_time_s:g} us = {1e3 * readout:.6g} ms of readout "
+                f"do not fit in the frame period {1e3 * period:.6g} ms",
+            )
 
     def frame_start(self, frames: npt.ArrayLike) -> Any:
         """Start of row 0, exposure 0 of frame(s) ``frames`` (s)."""

@@ -35,8 +35,7 @@ from _scene_text import line_of, load_raises, replace_once, write_scene
 from flickervideo.errors import FlickerVideoError, InputError, SceneError
 from flickervideo.io import write_exr
 from flickervideo.light.registry import KINDS
-from flickervideo.scene import load_scene, scene_from_dict
-from flickervideo.scene.schema import SCENE_SPEC
+from flickervideo.scene import json_schema, load_scene, scene_from_dict
 
 BASE = """\
 name: t
@@ -478,7 +477,7 @@ def test_measure_reference_frames_within_the_frame_count(tmp_path, key, value, o
     text = BASE + f"measure:\n  {key}: {value}\n"
     if ok:
         s = load_scene(write_scene(tmp_path, text))
-        assert getattr(s.measure, key) == tuple(json.loads(value))
+        assert getattr(s.measure, key) == json.loads(value)
     else:
         load_raises(
             tmp_path,
@@ -503,8 +502,8 @@ def test_exposure_longer_than_the_frame_period(tmp_path):
     load_raises(
         tmp_path,
         text,
-        rf":{line_of(text, 'exposure_ms')}: camera\.exposure_ms: 33\.4 ms is longer than the frame "
-        r"period 33\.3333 ms at 30 fps",
+        rf":{line_of(text, 'exposure_ms')}: camera\.exposure_ms: ends 33\.4 ms after the row's "
+        r"start, after the next frame begins \(frame period 33\.3333 ms at 30 fps\)",
     )
 
 
@@ -573,7 +572,7 @@ def test_tabulated_bad_csv_names_the_csv_line(tmp_path):
     load_raises(
         tmp_path,
         text,
-        rf"scene\.yaml:{line_of(text, 'tabulated')}: lights\[0\]\.source: .*wave\.csv, line 4: "
+        rf"scene\.yaml:{line_of(text, 'wave.csv')}: lights\[0\]\.source\.csv: .*wave\.csv, line 4: "
         r"time must be strictly increasing",
     )
 
@@ -752,28 +751,23 @@ def test_explicit_rois_replace_the_defaults(tmp_path):
 _PHYSICAL_ONLY = {"optics.f_number", "optics.transmittance"}
 
 
-def _walk_spec(spec, resolved, path="", physical=None):
-    """Yield (path, key, value) for every key of the schema ``spec`` in ``resolved``."""
+def _walk_schema(schema, resolved, path="", physical=None):
+    """Yield (path, schema, value) for every key of the JSON Schema ``schema`` in ``resolved``."""
     if physical is None:
         physical = "sensor" in resolved
-    for name, key in spec.items():
+    for name, sub in schema.get("properties", {}).items():
         p = f"{path}.{name}" if path else name
         if p in _PHYSICAL_ONLY and not physical:
             continue
-        optional_section = key.kind == "section" and (
-            any(k.required for k in (key.keys or {}).values()) or name == "sensor"
-        )  # a shape such as circle, or the sensor (its presence is physical mode): when given
-        if key.default is None and not key.required and (key.kind != "section" or optional_section):
-            value = resolved.get(name)  # no default: may be left out (an ROI's light)
-        else:
+        if "default" in sub:
             assert name in resolved, f"resolved scene lacks {p}"
-            value = resolved[name]
-        yield p, key, value
-        if key.kind == "section" and isinstance(value, dict):
-            yield from _walk_spec(key.keys, value, p, physical)
-        if key.kind == "list" and key.items is not None and key.items.kind == "section":
-            for i, item in enumerate(value or []):
-                yield from _walk_spec(key.items.keys, item, f"{p}[{i}]", physical)
+        value = resolved.get(name)
+        yield p, sub, value
+        if isinstance(value, dict):
+            yield from _walk_schema(sub, value, p, physical)
+        if isinstance(value, list) and "properties" in sub.get("items", {}):
+            for i, item in enumerate(value):
+                yield from _walk_schema(sub["items"], item, f"{p}[{i}]", physical)
 
 
 def test_resolved_scene_has_every_default_filled(tmp_path):
@@ -782,9 +776,9 @@ def test_resolved_scene_has_every_default_filled(tmp_path):
     s = load_scene(write_scene(tmp_path, text))
     r = s.resolved
     seen = 0
-    for path, key, value in _walk_spec(SCENE_SPEC, r):
+    for path, key, value in _walk_schema(json_schema(), r):
         seen += 1
-        if key.default is not None:
+        if key.get("default") is not None:
             assert value is not None, f"{path} has a default but is null in the resolved scene"
     assert seen > 40
     # values the loader works out are recorded, not left null

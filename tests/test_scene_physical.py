@@ -241,8 +241,8 @@ def test_exposure_windows_follow_the_design_formula(phys):
 
 def test_sensitivities_and_merge_band(phys):
     h = phys.hdr
-    assert h.sensitivities == (1.0, 0.5, 0.25)
-    assert (h.merge_start, h.merge_end) == (0.7, 0.9)
+    assert phys.sensitivities == (1.0, 0.5, 0.25)
+    assert (h.merge.start, h.merge.end) == (0.7, 0.9)
 
 
 def test_simultaneous_exposures_all_start_with_the_row(tmp_path):
@@ -400,8 +400,8 @@ def test_hdr_defaults(tmp_path):
     )
     s = load_scene(write_scene(tmp_path, text))
     h = s.hdr
-    assert h.sensitivities == (1.0, 1.0)
-    assert (h.timing, h.gap_us, h.merge_start, h.merge_end) == ("sequential", 0.0, 0.8, 0.95)
+    assert s.sensitivities == (1.0, 1.0)
+    assert (h.timing, h.gap_us, h.merge.start, h.merge.end) == ("sequential", 0.0, 0.8, 0.95)
     assert [p.full_well_e for p in s.sensor.pixels] == [7000.0, 7000.0]  # the sensor's
     assert s.camera.exposure_ms == 8.0
     assert s.camera.offsets_ms == pytest.approx((0.0, 8.0), abs=1e-12)  # sequential, no gap
@@ -424,16 +424,21 @@ def test_scene_without_sensor_is_not_physical(tmp_path):
     assert "sensor" not in s.resolved and "hdr" not in s.resolved
 
 
+def _types(schema: dict[str, Any]) -> list[str]:
+    t = schema.get("type", [])
+    return [t] if isinstance(t, str) else t
+
+
 def _schema_defaults_checked(schema: dict[str, Any], resolved: dict[str, Any], path: str) -> int:
     checked = 0
     for name, sub in schema.get("properties", {}).items():
         if "default" in sub and not (path == "" and name == "lights"):  # the scene has a light
             assert resolved[name] == sub["default"], f"{path}.{name}"
             checked += 1
-        if sub.get("type") == "object" and isinstance(resolved.get(name), dict):
+        if "object" in _types(sub) and isinstance(resolved.get(name), dict):
             checked += _schema_defaults_checked(sub, resolved[name], f"{path}.{name}")
         items = sub.get("items", {})
-        if items.get("type") == "object" and isinstance(resolved.get(name), list):
+        if "object" in _types(items) and isinstance(resolved.get(name), list):
             for i, entry in enumerate(resolved[name]):
                 checked += _schema_defaults_checked(items, entry, f"{path}.{name}[{i}]")
     return checked
@@ -1119,7 +1124,8 @@ def test_validate_as_a_module_subprocess(tmp_path):
 
 def test_schema_documents_the_sensor_keys():
     sensor = json_schema()["properties"]["sensor"]
-    assert sensor["type"] == "object" and sensor["additionalProperties"] is False
+    # null is a sensor with every default ("sensor:" alone in a file)
+    assert sensor["type"] == ["object", "null"] and sensor["additionalProperties"] is False
     assert "required" not in sensor
     p = sensor["properties"]
     assert list(p) == [
@@ -1133,7 +1139,7 @@ def test_schema_documents_the_sensor_keys():
     assert p["full_well_e"] == p["full_well_e"] | {"type": "number", "exclusiveMinimum": 0,
                                                    "default": 10000.0}  # fmt: skip
     assert p["noise"]["type"] == "boolean" and p["noise"]["default"] is True
-    assert p["seed"]["type"] == "integer" and p["seed"]["minimum"] == 0
+    assert p["seed"]["type"] == ["integer", "null"] and p["seed"]["minimum"] == 0
     assert set(p["filters"]["properties"]) == {"R", "G", "B", "C", "Y", "M", "T", "I"}
     adc = p["adc"]
     assert adc["additionalProperties"] is False
@@ -1166,7 +1172,8 @@ def test_schema_documents_optics_hdr_and_photometry():
         p = where["properties"]
         assert p["luminance_cd_m2"]["exclusiveMinimum"] == 0
         assert p["radiance_w_sr_m2"]["exclusiveMinimum"] == 0
-        string, mapping = p["spectrum"]["anyOf"]
+        string, mapping, null = p["spectrum"]["anyOf"]
+        assert null == {"type": "null"}  # left out: D65
         assert string == {"type": "string"}
         assert set(mapping["properties"]) == {"csv", "cct_k", "peak_nm", "fwhm_nm"}
         assert mapping["additionalProperties"] is False
@@ -1280,7 +1287,7 @@ def test_split_pixel_with_equal_times_is_ordered_by_sensitivity(tmp_path):
                         "sensitivity: 0.25}")  # fmt: skip
     s = load_scene(write_scene(tmp_path, text))
     assert s.camera.exposures_ms == (16.0, 16.0, 16.0)
-    assert s.hdr.sensitivities == (1.0, 0.5, 0.25)
+    assert s.sensitivities == (1.0, 0.5, 0.25)
     swapped = text.replace("sensitivity: 0.25}", "sensitivity: 0.75}")
     load_raises(tmp_path, swapped, r"hdr\.exposures\[2\]: exposure x sensitivity 12 ms exceeds")
 

@@ -1,54 +1,52 @@
-"""The declarative scene schema: ``check_value`` and the JSON Schema made from the same keys.
+"""The scene declaration (``flickervideo.scene.spec``) and the JSON Schema written from it.
 
 Where the expected values come from:
 
 - the structure of the JSON Schema: JSON Schema draft 2020-12 (``type``, ``properties``,
   ``required``, ``additionalProperties``, ``items``, ``minItems``, ``maxItems``, ``enum``,
   ``const``, ``anyOf``, ``oneOf``, ``$ref``, ``minimum``, ``exclusiveMinimum``, ``maximum``,
-  ``exclusiveMaximum``) and the
-  scene keys of ``flickervideo.scene.schema`` (camera requires width, height, fps, frames and
-  exposure_ms; every section is closed, ``additionalProperties: false``);
+  ``exclusiveMaximum``, ``minLength``) and the scene keys of the README (camera requires
+  width, height, fps and frames; every section is closed, ``additionalProperties: false``);
 - the light kinds: ``flickervideo.light.registry.KINDS``, and each kind's parameters read here
   from the model's dataclass fields with :mod:`dataclasses` (required = no default);
-- validation of the shipped scenes: with the ``jsonschema`` package where it is installed
-  (skipped otherwise), and with :func:`_validate`, a validator of the draft 2020-12 keywords above
-  written here from the specification (it refuses a schema that uses any other keyword, so it
-  cannot pass by ignoring one);
-- the messages of ``check_value``: the forms ``STYLE.md`` item 7 and ``scene.load`` document.
+- validation against the schema: the ``jsonschema`` package's Draft 2020-12 validator, an
+  implementation independent of pydantic, which wrote the schema;
+- the messages of the declaration's value types: the forms ``STYLE.md`` item 7 and
+  ``scene.load`` document.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import jsonschema
 import pytest
 import yaml
 from _cli import run_cli
+from pydantic import ValidationError
 
 from flickervideo.errors import SceneError
 from flickervideo.light.registry import KINDS
-from flickervideo.scene import json_schema, scene_from_dict
-from flickervideo.scene.schema import SCENE_SPEC, Context, Key, check_value, source_spec
+from flickervideo.scene import SceneFile, json_schema, scene_from_dict
+from flickervideo.scene.messages import validation_message
+from flickervideo.scene.sources import SOURCE_MODELS, source_keys
+from flickervideo.scene.yaml_source import Where
 
 SHIPPED = sorted(
     Path(str(p)) for p in (resources.files("flickervideo") / "scenes").iterdir()
     if str(p).endswith(".yaml")
 )  # fmt: skip
 CAMERA = {"width": 64, "height": 48, "fps": 30, "frames": 10, "exposure_ms": 5}
-
-
-# -- a small draft 2020-12 validator, for the keywords the scene schema uses ---------------------
-
 _KNOWN = {
     "$schema", "$id", "$defs", "$ref", "title", "description", "default",
     "type", "properties", "required", "additionalProperties", "items", "minItems", "maxItems",
     "enum", "const", "anyOf", "oneOf", "minimum", "exclusiveMinimum", "maximum",
-    "exclusiveMaximum",
+    "exclusiveMaximum", "minLength",
 }  # fmt: skip
 
 
@@ -67,93 +65,20 @@ def _keywords(schema: Any, out: set[str]) -> set[str]:
     return out
 
 
-def _type_ok(value: Any, t: str) -> bool:
-    if t == "object":
-        return isinstance(value, dict)
-    if t == "array":
-        return isinstance(value, list)
-    if t == "string":
-        return isinstance(value, str)
-    if t == "boolean":
-        return isinstance(value, bool)
-    if t == "null":
-        return value is None
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return False
-    if t == "integer":  # draft 2020-12: a number with a zero fractional part is an integer
-        return math.isfinite(value) and float(value).is_integer()
-    return t == "number"
-
-
-def _validate(value: Any, schema: dict[str, Any], root: dict[str, Any], path: str = "") -> None:
-    """Raise AssertionError naming the path of the first violation."""
-    if "$ref" in schema:
-        ref = schema["$ref"]
-        assert ref.startswith("#/$defs/"), ref
-        _validate(value, root["$defs"][ref.split("/")[-1]], root, path)
-    if "type" in schema:
-        assert _type_ok(value, schema["type"]), f"{path}: not of type {schema['type']}: {value!r}"
-    if "const" in schema:
-        assert value == schema["const"], f"{path}: {value!r} != const {schema['const']!r}"
-    if "enum" in schema:
-        assert value in schema["enum"], f"{path}: {value!r} not in {schema['enum']}"
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        if "minimum" in schema:
-            assert value >= schema["minimum"], f"{path}: {value} < minimum"
-        if "exclusiveMinimum" in schema:
-            assert value > schema["exclusiveMinimum"], f"{path}: {value} <= exclusiveMinimum"
-        if "maximum" in schema:
-            assert value <= schema["maximum"], f"{path}: {value} > maximum"
-        if "exclusiveMaximum" in schema:
-            assert value < schema["exclusiveMaximum"], f"{path}: {value} >= exclusiveMaximum"
-    if isinstance(value, dict):
-        props = schema.get("properties", {})
-        for name in schema.get("required", []):
-            assert name in value, f"{path}: lacks required {name!r}"
-        for name, v in value.items():
-            if name in props:
-                _validate(v, props[name], root, f"{path}.{name}")
-            elif schema.get("additionalProperties") is False:
-                raise AssertionError(f"{path}: additional property {name!r}")
-    if isinstance(value, list):
-        if "minItems" in schema:
-            assert len(value) >= schema["minItems"], f"{path}: too few items"
-        if "maxItems" in schema:
-            assert len(value) <= schema["maxItems"], f"{path}: too many items"
-        if "items" in schema:
-            for i, v in enumerate(value):
-                _validate(v, schema["items"], root, f"{path}[{i}]")
-    if "anyOf" in schema:
-        errors = []
-        for sub in schema["anyOf"]:
-            try:
-                _validate(value, sub, root, path)
-                break
-            except AssertionError as exc:
-                errors.append(str(exc))
-        else:
-            raise AssertionError(f"{path}: matches none of anyOf: {errors}")
-    if "oneOf" in schema:
-        ok = 0
-        for sub in schema["oneOf"]:
-            try:
-                _validate(value, sub, root, path)
-                ok += 1
-            except AssertionError:
-                pass
-        assert ok == 1, f"{path}: matches {ok} of oneOf, not exactly one"
-
-
 def _yaml(path: Path) -> Any:
     return yaml.safe_load(path.read_text(encoding="utf-8"))
+
+
+VALIDATOR = jsonschema.Draft202012Validator(json_schema())
 
 
 # -- structure of the JSON Schema --------------------------------------------------------------
 
 
-def test_schema_uses_only_keywords_the_test_validator_knows():
+def test_schema_is_a_valid_draft_2020_12_schema_with_only_standard_keywords():
+    jsonschema.Draft202012Validator.check_schema(json_schema())
     used = _keywords(json_schema(), set())
-    assert used <= _KNOWN, used - _KNOWN
+    assert used <= _KNOWN, used - _KNOWN  # no pydantic or OpenAPI leftovers
 
 
 def test_schema_top_level():
@@ -177,12 +102,15 @@ def test_schema_camera():
     assert p["width"]["type"] == "integer" and p["width"]["minimum"] == 1
     assert p["fps"]["type"] == "number" and p["fps"]["exclusiveMinimum"] == 0
     assert p["line_time_us"]["minimum"] == 0 and "default" not in p["line_time_us"]
+    assert p["line_time_us"]["type"] == ["number", "null"]  # null: derived from fps
     assert p["vblank_rows"]["default"] == 45
 
 
 def _objects(schema: Any, path: str = "#"):
     if isinstance(schema, dict):
-        if schema.get("type") == "object":
+        if "object" in (
+            schema.get("type") if isinstance(schema.get("type"), list) else [schema.get("type")]
+        ):
             yield path, schema
         for k, v in schema.items():
             if isinstance(v, dict):
@@ -220,7 +148,9 @@ def test_schema_lights_need_exactly_one_shape():
 
 def test_schema_sources_follow_the_light_models():
     kinds = json_schema()["$defs"]["source"]["oneOf"]
-    assert [k["properties"]["kind"] for k in kinds] == [{"const": n} for n in KINDS]
+    assert [k["properties"]["kind"] for k in kinds] == [
+        {"const": n, "type": "string"} for n in KINDS
+    ]
     for entry, (name, cls) in zip(kinds, KINDS.items(), strict=True):
         fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
         assert set(entry["properties"]) - {"kind", "csv"} == set(fields), name
@@ -253,7 +183,7 @@ def test_schema_defaults_are_what_the_loader_fills_in():
             if "default" in sub:
                 assert res[name] == sub["default"], f"{path}.{name}"
                 checked += 1
-            if sub.get("type") == "object" and isinstance(res.get(name), dict):
+            if "properties" in sub and isinstance(res.get(name), dict):
                 checked += walk(sub, res[name], f"{path}.{name}")
         return checked
 
@@ -269,16 +199,7 @@ def test_schema_defaults_are_what_the_loader_fills_in():
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_shipped_scenes_satisfy_the_schema(path):
-    _validate(_yaml(path), json_schema(), json_schema())
-
-
-@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
-def test_shipped_scenes_satisfy_the_schema_with_jsonschema(path):
-    jsonschema = pytest.importorskip(
-        "jsonschema", reason="the jsonschema package is not installed in this environment"
-    )
-    jsonschema.Draft202012Validator.check_schema(json_schema())
-    jsonschema.Draft202012Validator(json_schema()).validate(_yaml(path))
+    VALIDATOR.validate(_yaml(path))
 
 
 def _bad_scenes() -> list[tuple[str, dict[str, Any]]]:
@@ -302,18 +223,22 @@ def _bad_scenes() -> list[tuple[str, dict[str, Any]]]:
 
 @pytest.mark.parametrize(("what", "scene"), _bad_scenes(), ids=[w for w, _ in _bad_scenes()])
 def test_schema_rejects_what_the_loader_rejects(what, scene):
-    with pytest.raises(AssertionError):
-        _validate(scene, json_schema(), json_schema())
+    assert list(VALIDATOR.iter_errors(scene)), what
     with pytest.raises(SceneError):
         scene_from_dict(scene)
 
 
 def test_jsonschema_rejects_an_unknown_key():
-    jsonschema = pytest.importorskip(
-        "jsonschema", reason="the jsonschema package is not installed in this environment"
-    )
     with pytest.raises(jsonschema.ValidationError, match="fsp"):
         jsonschema.validate({"camera": {**CAMERA, "fsp": 30}}, json_schema())
+
+
+@pytest.mark.parametrize("section", ["optics", "sensor", "background", "measure", "output"])
+def test_a_null_section_is_every_default_in_loader_and_schema(section):
+    data = {"camera": CAMERA, section: None}
+    assert not list(VALIDATOR.iter_errors(data))
+    s = scene_from_dict(data)
+    assert s.physical == (section == "sensor")
 
 
 def test_cli_schema_prints_the_json_schema():
@@ -325,69 +250,121 @@ def test_cli_schema_prints_the_json_schema():
     assert printed["properties"]["camera"]["additionalProperties"] is False
 
 
-# -- check_value -------------------------------------------------------------------------------
+# -- the value types and their messages ---------------------------------------------------------
+
+
+def _error(data: dict[str, Any]) -> str:
+    try:
+        SceneFile.model_validate(data)
+    except ValidationError as exc:
+        return str(validation_message(exc, Where("f.yaml", data)))
+    raise AssertionError("accepted")
 
 
 @pytest.mark.parametrize(
-    ("key", "value", "want"),
+    ("camera", "key", "want"),
     [
-        (Key("integer", minimum=0), 3.0, 3),  # an integral float is an integer
-        (Key("number"), 3, 3.0),
-        (Key("number_or_auto", exclusive_minimum=0), "auto", "auto"),
-        (Key("number_or_auto", exclusive_minimum=0), 2, 2.0),
-        (Key("list", items=Key("integer"), nullable=True), None, None),
-        (Key("string", enum=("a", "b")), "b", "b"),
-        (Key("boolean"), False, False),
+        ({"width": 64.0}, "width", 64),  # an integral float is an integer
+        ({"fps": 30}, "fps", 30.0),
+        ({"line_time_us": None}, "line_time_us", None),
+        ({"vblank_rows": 10.0}, "vblank_rows", 10),
     ],
 )
-def test_check_value_accepts(key, value, want):
-    got = check_value(value, key, "k", Context("f.yaml"))
+def test_values_accepted(camera, key, want):
+    got = getattr(SceneFile.model_validate({"camera": {**CAMERA, **camera}}).camera, key)
     assert got == want and type(got) is type(want)
 
 
+def _cam(**kw: Any) -> dict[str, Any]:
+    return {"camera": {**CAMERA, **kw}}
+
+
+def _with(**kw: Any) -> dict[str, Any]:
+    return {"camera": CAMERA, **kw}
+
+
+def _bg_source(**source: Any) -> dict[str, Any]:
+    return _with(background={"source": source})
+
+
+_LIGHT = {"name": "a", "rect": [1, 1, 2, 2], "source": {"kind": "constant", "level": 1}}
+
+
 @pytest.mark.parametrize(
-    ("key", "value", "pattern"),
+    ("data", "pattern"),
     [
-        (Key("integer"), 1.5, r"^f\.yaml:7: k: must be an integer, got a number 1\.5$"),
-        (Key("integer"), True, r"must be an integer, got a boolean True"),
-        (Key("number"), None, r"must be a number, got null None"),
-        (Key("number"), [1], r"must be a number, got a list \[1\]"),
-        (Key("number", maximum=2), 3, r"must be <= 2, got 3"),
-        (Key("number", minimum=1), 0.5, r"must be >= 1, got 0\.5"),
-        (Key("number", exclusive_minimum=0), 0, r"must be > 0, got 0"),
-        (Key("number"), float("inf"), r"must be finite, got inf"),
-        (Key("string"), "", r"must be a non-empty string, got a string ''"),
-        (Key("string", enum=("step", "rc")), "stpe", r"'stpe' is invalid.*did you mean 'step'\?"),
-        (Key("boolean"), "yes", r"must be true or false, got 'yes'"),
-        (Key("list", items=Key("number"), max_items=2), [1, 2, 3], r"at most 2 items, got 3"),
-        (Key("list", items=Key("number")), [1, "x"], r"k\[1\]: must be a number, got a string"),
-        (Key("number_or_auto"), "automatic", r"must be a number, got a string 'automatic'"),
-        (Key("section", keys={"a": Key("number")}), {"b": 1}, r"k\.b: unknown key"),
-        (Key("section", keys={"a": Key("number", required=True)}), {}, r"k\.a: is required"),
-        (Key("source"), "pwm", r"must be a mapping with a 'kind' key, got a string 'pwm'"),
+        (_cam(width=1.5), r"^f\.yaml: camera\.width: must be an integer, got a number 1\.5$"),
+        (_cam(width=True), r"must be an integer, got a boolean True"),
+        (_cam(fps=[1]), r"camera\.fps: must be a number, got a list \[1\]"),
+        (_cam(fps=0), r"camera\.fps: must be > 0, got 0$"),
+        (_cam(fps=float("inf")), r"must be finite, got inf"),
+        (_cam(fps=10**400), r"camera\.fps: must be finite, got an integer of 401 digits"),
+        (_with(seed=-1), r"seed: must be >= 0, got -1"),
+        (_with(output={"video": {"crf": 52}}), r"output\.video\.crf: must be <= 51, got 52"),
+        (_with(optics={"transmittance": 1.5}), r"must be <= 1, got 1\.5"),
+        (_with(name=""), r"name: must be a non-empty string, got a string ''"),
+        (_with(output={"compression": "zipp"}), r"'zipp' is invalid.*did you mean 'zip'\?"),
+        (
+            _with(lights=[{**_LIGHT, "roi": "yes"}]),
+            r"lights\[0\]\.roi: must be true or false, got 'yes'",
+        ),
+        (
+            _with(lights=[{**_LIGHT, "rect": [1, 1, 2, 2, 3]}]),
+            r"lights\[0\]\.rect: must hold at most 4 items, got 5",
+        ),
+        (
+            _with(output={"display": {"white": "automatic"}}),
+            r"display\.white: must be a number, got a string 'automatic'",
+        ),
+        (
+            _with(measure={"reference_off_frames": [1, "x"]}),
+            r"reference_off_frames\[1\]: must be an integer, got a string",
+        ),
+        (_cam(fsp=3), r"camera\.fsp: unknown key; did you mean 'fps'\?"),
+        (
+            {"camera": {k: v for k, v in CAMERA.items() if k != "fps"}},
+            r"camera\.fps: is required$",
+        ),
+        (
+            _with(background={"source": "pwm"}),
+            r"background\.source: must be a mapping with a 'kind' key, got a string 'pwm'",
+        ),
+        (
+            _bg_source(kind="pwm", frequency_hz=1),
+            r"background\.source\.duty_cycle: is required for a 'pwm' source",
+        ),
+        (
+            _bg_source(kind="pwm", frequency_hz=1, duty_cycle=0.5, dutycycle=1),
+            r"background\.source\.dutycycle: unknown parameter of a 'pwm' source; did you mean "
+            r"'duty_cycle'\?",
+        ),
+        (
+            _bg_source(kind="sum", lights=[{"kind": "constant"}]),
+            r"background\.source\.lights\[0\]\.level: is required for a 'constant' source",
+        ),
     ],
 )
-def test_check_value_refuses(key, value, pattern):
-    with pytest.raises(SceneError, match=pattern):
-        check_value(value, key, "k", Context("f.yaml"), line=7)
+def test_values_refused(data, pattern):
+    assert re.search(pattern, _error(data)), _error(data)
 
 
 def test_optional_sections_are_filled_with_their_defaults():
-    v = check_value({"camera": dict(CAMERA)}, Key("section", keys=SCENE_SPEC), "", Context(None))
-    assert v["optics"] == {"blur_sigma_px": 0.0, "f_number": 2.0, "transmittance": 0.9}
-    assert v["output"]["display"] == {
+    v = SceneFile.model_validate({"camera": dict(CAMERA)})
+    assert v.optics.model_dump() == {"blur_sigma_px": 0.0, "f_number": 2.0, "transmittance": 0.9}
+    assert v.output.display.model_dump() == {
         "white": "auto",
         "transfer": "srgb",
         "tonemap": "reinhard",
         "middle": "auto",
     }
-    assert v["measure"]["start_frame"] == 0
-    assert v["lights"] == [] and v["rois"] is None
+    assert v.measure.start_frame == 0
+    assert v.lights == [] and v.rois is None and v.sensor is None
 
 
-def test_source_spec_of_composites():
-    s = source_spec("schedule")
-    assert s["lights"].kind == "list" and s["lights"].items.kind == "source"
-    assert s["lights"].required and not s["change_times_s"].required
-    assert source_spec("blink")["carrier"].kind == "source"
-    assert source_spec("tabulated")["csv"].kind == "string"
+def test_source_keys_follow_the_constructors():
+    for kind, cls in KINDS.items():
+        init = [f.name for f in dataclasses.fields(cls) if f.init]  # type: ignore[arg-type]
+        extra = ["csv"] if kind == "tabulated" else []
+        assert list(source_keys(kind)) == ["kind", *init, *extra], kind
+    assert SOURCE_MODELS["schedule"].model_fields["lights"].is_required()
+    assert not SOURCE_MODELS["schedule"].model_fields["change_times_s"].is_required()

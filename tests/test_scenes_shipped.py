@@ -92,16 +92,16 @@ def test_with_frames_keeps_or_drops_the_measure_defaults():
     chart = load_scene()
     assert chart.camera.frames == 300
     assert chart.measure.start_frame == 61
-    assert chart.measure.reference_off_frames == (1, 28)
-    assert chart.measure.reference_on_frames == (31, 58)
+    assert chart.measure.reference_off_frames == [1, 28]
+    assert chart.measure.reference_on_frames == [31, 58]
     cut = with_frames(chart, 60)
     assert cut.camera.frames == 60 and cut.resolved["camera"]["frames"] == 60
     assert cut.measure.start_frame == 0  # 61 is beyond 60 frames
-    assert cut.measure.reference_off_frames == (1, 28)  # still inside
-    assert cut.measure.reference_on_frames == (31, 58)
+    assert cut.measure.reference_off_frames == [1, 28]  # still inside
+    assert cut.measure.reference_on_frames == [31, 58]
     cut = with_frames(chart, 40)
     assert cut.measure.reference_on_frames is None
-    assert cut.resolved["measure"]["reference_on_frames"] is None
+    assert "reference_on_frames" not in cut.resolved["measure"]  # absent, as in any scene
     assert with_frames(chart, 1000).camera.frames == 300
 
 

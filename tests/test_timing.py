@@ -115,12 +115,13 @@ def test_scalar_exposure_is_accepted():
 
 
 def test_exposure_longer_than_frame_period_is_refused():
-    with pytest.raises(ParameterError, match=r"exposure 0 ends 40 ms .*frame period 33\.3333 ms"):
+    pattern = r"exposures_s\[0\] ends 40 ms .*frame period 33\.3333 ms"
+    with pytest.raises(ParameterError, match=pattern):
         ExposureTiming(fps=30.0, exposures_s=(0.040,))
 
 
 def test_offset_plus_exposure_longer_than_frame_period_is_refused():
-    with pytest.raises(ParameterError, match=r"exposure 1 ends 35 ms after the row's start"):
+    with pytest.raises(ParameterError, match=r"exposures_s\[1\] ends 35 ms after the row's start"):
         ExposureTiming(fps=30.0, exposures_s=(0.010, 0.005), offsets_s=(0.0, 0.030))
 
 

@@ -1,37 +1,32 @@
-"""Scene files: the schema, loading, validation errors and defaults.
+"""The scene stage: a scene file declared once, validated, and built into stage objects.
 
-- :func:`load_scene` reads a YAML scene file into a frozen :class:`Scene` (errors give the file,
-  line and key path); :func:`default_scene_path` is the packaged default scene;
-- :func:`json_schema` is the scene schema as a JSON Schema, for editors.
+Contract: a file in, a frozen :class:`Scene` out (light models, shapes, timing, pixel
+parameters, spectra); it knows nothing of rendering.
+
+- :mod:`~flickervideo.scene.spec`: the declaration (pydantic) of every key, its type, bounds,
+  default and documentation; :func:`json_schema` writes it as a JSON Schema;
+- :func:`load_scene`, :func:`scene_from_dict`, :func:`with_frames`: YAML (safely, with the line
+  of every key) to a :class:`Scene`, errors as ``file:line: key.path: message``;
+- :mod:`~flickervideo.scene.build`: what the keys mean together, and the resolved file.
 """
 
-from ..io.formats import FORMATS
-from .load import DEFAULT_SCENE, default_scene_path, load_scene, scene_from_dict
-from .model import (
-    ROI,
-    Background,
-    Camera,
-    LightPatch,
-    MeasureDefaults,
-    Optics,
-    OutputOptions,
-    Scene,
-)
+from .load import DEFAULT_SCENE, default_scene_path, load_scene, scene_from_dict, with_frames
+from .model import ROI, Background, Camera, LightPatch, Scene, Sensor
 from .schema import json_schema
+from .spec import SceneFile
 
 __all__ = [
     "DEFAULT_SCENE",
-    "FORMATS",
     "ROI",
     "Background",
     "Camera",
     "LightPatch",
-    "MeasureDefaults",
-    "Optics",
-    "OutputOptions",
     "Scene",
+    "SceneFile",
+    "Sensor",
     "default_scene_path",
     "json_schema",
     "load_scene",
     "scene_from_dict",
+    "with_frames",
 ]

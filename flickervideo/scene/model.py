@@ -1,14 +1,14 @@
-"""The validated scene: frozen objects the renderer reads.
+"""A built scene: the validated file, resolved, and the stage objects made from it.
 
-Exports :class:`Scene`, :class:`Camera`, :class:`Optics`, :class:`Background`,
-:class:`LightPatch`, :class:`ROI`, :class:`MeasureDefaults` and :class:`OutputOptions`. Objects
-here are built by :func:`flickervideo.scene.load_scene` from a scene file and are already
-checked; they carry no rendering code.
+Exports :class:`Scene`, :class:`Camera`, :class:`Background`, :class:`LightPatch` and
+:class:`Sensor`. They are made by :func:`~flickervideo.scene.load_scene` and carry no defaults of
+their own: every value comes from the declaration (:mod:`~flickervideo.scene.spec`), resolved;
+the stage objects they hold (lights, shapes, the pixel chain's parameters, spectra) are those of
+the stages themselves.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,37 +16,25 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ..geometry import Circle, Polygon, Rect
+from ..geometry import Shape
 from ..light.base import Light
 from ..metrics.roi import ROI
 from ..sensor.cfa import CFA
 from ..sensor.pixel import PixelParams
 from ..timing import ExposureTiming
+from .spec import HDRSpec, MeasureSpec, OpticsSpec, OutputSpec, SceneFile
 
-__all__ = [
-    "HDR",
-    "ROI",
-    "Background",
-    "Camera",
-    "LightPatch",
-    "MeasureDefaults",
-    "Optics",
-    "OutputOptions",
-    "Scene",
-    "Sensor",
-]
-
-Shape = Rect | Circle | Polygon
+__all__ = ["ROI", "Background", "Camera", "LightPatch", "Scene", "Sensor"]
 
 
 @dataclass(frozen=True, kw_only=True)
 class Camera:
-    """Sensor geometry and timing.
+    """Sensor geometry and timing, resolved.
 
-    ``line_time_us`` is the resolved row-to-row delay (derived from ``fps`` and ``vblank_rows``
-    when the scene file omits it: line time = 1 / (fps (height + vblank_rows))); 0 is a global
-    shutter. ``exposures_ms`` and ``offsets_ms`` list every exposure of a frame and its start
-    in the row's time (one exposure at offset 0 without HDR); ``exposure_ms`` is the first.
+    ``line_time_us`` is the row-to-row delay (0: a global shutter); ``exposures_ms`` and
+    ``offsets_ms`` list every exposure of a frame and its start in the row's time (one exposure
+    at offset 0 without HDR); ``exposure_ms`` is the first. Times are kept in the file's
+    units, as given, so that what a render records is what the file says.
     """
 
     width: int
@@ -55,16 +43,10 @@ class Camera:
     frames: int
     exposure_ms: float
     line_time_us: float
-    start_ms: float = 0.0
-    vblank_rows: int | None = None
-    exposures_ms: tuple[float, ...] = ()
-    offsets_ms: tuple[float, ...] = ()
-
-    def __post_init__(self) -> None:
-        if not self.exposures_ms:
-            object.__setattr__(self, "exposures_ms", (self.exposure_ms,))
-        if not self.offsets_ms:
-            object.__setattr__(self, "offsets_ms", (0.0,) * len(self.exposures_ms))
+    start_ms: float
+    vblank_rows: int
+    exposures_ms: tuple[float, ...]
+    offsets_ms: tuple[float, ...]
 
     def timing(self) -> ExposureTiming:
         """The exposure timing of this camera (every exposure of a frame)."""
@@ -78,37 +60,29 @@ class Camera:
 
     @property
     def readout_ms(self) -> float:
-        """Time from the first row's exposure start to the last row's (ms)."""
+        """Time from the first row's exposure start to the last row's, ms: (rows - 1) x line time.
+
+        The sensor's readout of a whole frame, rows x line time, is what must fit in a frame
+        period (:meth:`~flickervideo.timing.ExposureTiming.check_readout`).
+        """
         return (self.height - 1) * self.line_time_us / 1000.0
-
-
-@dataclass(frozen=True, kw_only=True)
-class Optics:
-    """Optics: a Gaussian PSF, and the lens of the camera equation.
-
-    ``blur_sigma_px`` is the PSF's sigma in pixels (0 = none); ``f_number`` and
-    ``transmittance`` enter the camera equation E = pi L T / (4 N^2) in physical mode.
-    """
-
-    blur_sigma_px: float = 0.0
-    f_number: float = 2.0
-    transmittance: float = 0.9
 
 
 @dataclass(frozen=True, kw_only=True)
 class Background:
     """The background radiance B(row, col, t) = level x image(row, col) x source(t).
 
-    ``image`` is the linear (H, W) pattern (ones when the scene gives none), already resized to
-    the frame; ``source`` the light driving it (``Constant(1)`` for a steady background).
+    ``image`` is the linear (H, W) pattern (``None``: uniform), already resized to the frame;
+    ``source`` the light driving it (``Constant(1)`` for a steady background); ``spd`` its
+    spectral radiance at level 1 in physical mode.
     """
 
     level: float
     source: Light
-    image: npt.NDArray[np.float32] | None = field(default=None, repr=False, compare=False)
-    image_path: str | None = None
-    image_encoding: str | None = None
-    spd: npt.NDArray[np.float64] | None = field(default=None, repr=False, compare=False)
+    image: npt.NDArray[np.float32] | None = field(repr=False, compare=False)
+    image_path: str | None
+    image_encoding: str | None
+    spd: npt.NDArray[np.float64] | None = field(repr=False, compare=False)
 
     @property
     def light(self) -> Light:
@@ -118,73 +92,21 @@ class Background:
 
 @dataclass(frozen=True, kw_only=True)
 class LightPatch:
-    """A named light: a shape on the image and the light model that drives it."""
+    """A named light: a shape on the image, the light model that drives it, its spectrum."""
 
     name: str
     shape: Shape
     source: Light
-    roi: bool = True
-    spd: npt.NDArray[np.float64] | None = field(default=None, repr=False, compare=False)
-
-
-@dataclass(frozen=True, kw_only=True)
-class MeasureDefaults:
-    """How ``measure`` should treat this scene's videos unless told otherwise (all optional)."""
-
-    start_frame: int = 0
-    reference_off_frames: tuple[int, int] | None = None
-    reference_on_frames: tuple[int, int] | None = None
-    reference_off_roi: str | None = None
-    reference_on_roi: str | None = None
-    threshold: float = 0.1
-    delta: float = 0.1
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain data for ``rois.json``."""
-        return {
-            "start_frame": self.start_frame,
-            "reference_off_frames": None
-            if self.reference_off_frames is None
-            else list(self.reference_off_frames),
-            "reference_on_frames": None
-            if self.reference_on_frames is None
-            else list(self.reference_on_frames),
-            "reference_off_roi": self.reference_off_roi,
-            "reference_on_roi": self.reference_on_roi,
-            "threshold": self.threshold,
-            "delta": self.delta,
-        }
-
-
-@dataclass(frozen=True, kw_only=True)
-class OutputOptions:
-    """What a render writes.
-
-    ``display_white`` is the signal (au) shown as full white in the display video; ``None``
-    means automatic: the largest signal any light or the background can reach (so nothing
-    clips). ``display_transfer`` is the display curve (see :mod:`flickervideo.display`).
-    ``lossless_white`` is the signal mapped to code 65535 in the 16-bit lossless video.
-    """
-
-    formats: tuple[str, ...] = ("exr", "mp4")
-    compression: str = "zip"
-    display_white: float | None = None
-    display_transfer: str = "srgb"
-    crf: int = 18
-    preset: str = "medium"
-    lossless_white: float | None = None
-    tonemap: str = "reinhard"
-    tonemap_middle: float | None = None
+    roi: bool
+    spd: npt.NDArray[np.float64] | None = field(repr=False, compare=False)
 
 
 @dataclass(frozen=True, kw_only=True)
 class Sensor:
-    """A physical sensor: CFA, spectral response and the pixel chain.
+    """A physical sensor: CFA, spectral response and the pixel chain of each exposure.
 
-    ``filters`` maps each channel kind of the CFA to its transmittance on
-    :data:`~flickervideo.spectral.WAVELENGTHS_NM`; ``qe`` is the quantum efficiency there;
-    ``pixels`` holds the pixel chain's parameters per exposure (each exposure may have its own
-    full well).
+    ``filters`` maps each kind of the CFA to its transmittance on
+    :data:`~flickervideo.spectral.WAVELENGTHS_NM`, ``qe`` is the quantum efficiency there.
     """
 
     cfa: CFA
@@ -196,37 +118,49 @@ class Sensor:
 
 
 @dataclass(frozen=True, kw_only=True)
-class HDR:
-    """Multi-exposure HDR: per exposure its sensitivity; the merge's blend band."""
-
-    sensitivities: tuple[float, ...]
-    timing: str
-    gap_us: float
-    merge_start: float
-    merge_end: float
-
-
-@dataclass(frozen=True, kw_only=True)
 class Scene:
     """A validated scene.
 
-    ``resolved`` is the scene as plain data with every default filled in (what ``run.json``
-    records); ``path`` the file it came from (``None`` for a scene built in code).
+    ``spec`` is the scene file resolved (every default filled in, derived values such as the
+    line time and the default ROIs written out); ``resolved`` is its plain data, what
+    ``run.json`` records. ``base`` is the folder relative file names resolve against, ``path``
+    the file (``None`` for a scene built in code).
     """
 
+    spec: SceneFile = field(repr=False, compare=False)
     name: str
-    seed: int
     camera: Camera
-    optics: Optics
     background: Background
     lights: tuple[LightPatch, ...]
     rois: tuple[ROI, ...]
-    measure: MeasureDefaults
-    output: OutputOptions
-    resolved: dict[str, Any] = field(repr=False, compare=False)
-    path: Path | None = None
     sensor: Sensor | None = None
-    hdr: HDR | None = None
+    base: Path = field(default=Path("."), repr=False, compare=False)
+    path: Path | None = None
+
+    @property
+    def seed(self) -> int:
+        """The seed of every random generator of a run."""
+        return self.spec.seed
+
+    @property
+    def optics(self) -> OpticsSpec:
+        """The lens."""
+        return self.spec.optics
+
+    @property
+    def measure(self) -> MeasureSpec:
+        """How ``measure`` treats this scene's videos unless told otherwise."""
+        return self.spec.measure
+
+    @property
+    def output(self) -> OutputSpec:
+        """What a render writes."""
+        return self.spec.output
+
+    @property
+    def hdr(self) -> HDRSpec | None:
+        """The HDR section, if any."""
+        return self.spec.hdr
 
     @property
     def physical(self) -> bool:
@@ -237,8 +171,14 @@ class Scene:
     def sensitivities(self) -> tuple[float, ...]:
         """Relative sensitivity of each exposure (1 for each without an HDR section)."""
         if self.hdr is not None:
-            return self.hdr.sensitivities
+            return tuple(e.sensitivity for e in self.hdr.exposures)
         return (1.0,) * len(self.camera.exposures_ms)
+
+    @property
+    def resolved(self) -> dict[str, Any]:
+        """The scene as plain data with every default filled in (JSON types)."""
+        exclude = None if self.physical else {"optics": {"f_number", "transmittance"}}
+        return self.spec.model_dump(mode="json", exclude_none=True, exclude=exclude)
 
     def light(self, name: str) -> LightPatch:
         """The light of that name."""
@@ -254,4 +194,4 @@ class Scene:
         img_max = 1.0 if bg.image is None else float(np.max(bg.image))
         levels.append(bg.level * img_max * bg.source.maximum())
         top = max(levels) if levels else 0.0
-        return self.camera.exposure_ms * top if math.isfinite(top) else math.inf
+        return self.camera.exposure_ms * top if np.isfinite(top) else float("inf")

@@ -25,6 +25,7 @@ from .noise import (
 )
 from .pixel import (
     DARK_REFERENCE_C,
+    TYPICAL_PIXEL,
     PixelParams,
     dark_electrons,
     expose,
@@ -44,6 +45,7 @@ __all__ = [
     "DEFAULT_ADC",
     "HDR_TIMINGS",
     "SHOT_NORMAL_THRESHOLD_E",
+    "TYPICAL_PIXEL",
     "FixedPatterns",
     "PixelParams",
     "Plane",

@@ -36,6 +36,7 @@ from .simple import check_full_well
 
 __all__ = [
     "DARK_REFERENCE_C",
+    "TYPICAL_PIXEL",
     "PixelParams",
     "dark_electrons",
     "expose",
@@ -52,6 +53,10 @@ DARK_REFERENCE_C = 25.0
 @dataclass(frozen=True)
 class PixelParams:
     """Parameters of the pixel chain (see the module docstring for the stages).
+
+    The defaults are an ideal pixel: every noise term off until it is given (as in EMVA 1288's
+    model, where each term is a parameter of its own). A scene's ``sensor:`` section starts
+    from :data:`TYPICAL_PIXEL` instead, a representative automotive pixel.
 
     Parameters
     ----------
@@ -108,6 +113,13 @@ class PixelParams:
         object.__setattr__(self, "noise", bool(self.noise))
         if not isinstance(self.adc, ADC):
             raise ParameterError(f"adc must be an ADC, got {show(self.adc)}")
+
+
+#: A representative automotive pixel: the defaults of a scene's ``sensor:`` section (and of
+#: its ``adc:``, :data:`~flickervideo.sensor.DEFAULT_ADC`).
+TYPICAL_PIXEL = PixelParams(
+    10000.0, read_noise_e=2.0, dark_current_e_per_s=10.0, prnu=0.005, dsnu_e=1.0, adc=DEFAULT_ADC
+)
 
 
 def dark_electrons(*, exposure_s: float, params: PixelParams) -> float:

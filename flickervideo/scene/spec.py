@@ -1,0 +1,379 @@
+"""The scene file, declared once: validation, defaults, documentation and the JSON Schema.
+
+Exports :class:`SceneFile` and its sections. Every key of a scene file is a field here, with its
+type, bounds, default and documentation; pydantic validates a parsed YAML document against them
+and writes the JSON Schema from them (:func:`~flickervideo.scene.schema.json_schema`), and a
+validated, resolved :class:`SceneFile` dumps back to the plain data that ``run.json`` records.
+The defaults of the physical pixel are read off :data:`~flickervideo.sensor.TYPICAL_PIXEL` and
+:data:`~flickervideo.sensor.DEFAULT_ADC`, and a light source's keys off the light models'
+constructors (:mod:`~flickervideo.scene.sources`), so neither is written twice. What the keys
+mean together (shapes inside the frame, timing that fits a frame period, ...) is checked when the
+scene is built (:mod:`~flickervideo.scene.build`).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import Field, model_validator
+
+from ..io.formats import EXR_COMPRESSIONS, FORMATS, X264_PRESETS
+from ..isp.display import TRANSFERS
+from ..isp.tonemap import TONEMAPS
+from ..sensor.adc import DEFAULT_ADC
+from ..sensor.cfa import CHANNEL_KINDS
+from ..sensor.hdr import HDR_TIMINGS
+from ..sensor.pixel import TYPICAL_PIXEL
+from .fields import (
+    CurveSpec,
+    Flag,
+    Integer,
+    Number,
+    NumberOrAuto,
+    Point,
+    Section,
+    Text,
+    choice,
+    field,
+)
+from .sources import Source
+
+__all__ = [
+    "ADCSpec",
+    "BackgroundSpec",
+    "CameraSpec",
+    "CircleSpec",
+    "DisplaySpec",
+    "FiltersSpec",
+    "HDRExposureSpec",
+    "HDRSpec",
+    "LightSpec",
+    "MeasureSpec",
+    "MergeSpec",
+    "OpticsSpec",
+    "OutputSpec",
+    "RoiSpec",
+    "SceneFile",
+    "SensorSpec",
+    "VideoSpec",
+]
+
+FrameRange = Annotated[list[Annotated[Integer, Field(ge=0)]], Field(min_length=2, max_length=2)]
+
+
+class CameraSpec(Section):
+    """Sensor geometry and timing."""
+
+    width: Integer = field("image width in columns", ge=1)
+    height: Integer = field("image height in rows", ge=1)
+    fps: Number = field("frame rate, frames per second", gt=0)
+    frames: Integer = field("number of frames to render", ge=1)
+    exposure_ms: Number | None = field(
+        "exposure time of every row, ms (with an hdr section: the first HDR exposure, or omit)",
+        None,
+        gt=0,
+    )
+    line_time_us: Number | None = field(
+        "row-to-row delay of the rolling shutter, us; 0 is a global shutter; omitted: "
+        "1 / (fps (height + vblank_rows))",
+        None,
+        ge=0,
+    )
+    vblank_rows: Integer = field(
+        "blanking rows per frame, used to derive line_time_us when it is omitted", 45, ge=0
+    )
+    start_ms: Number = field("exposure start of row 0 of frame 0, ms", 0.0)
+
+
+class OpticsSpec(Section):
+    """The lens: a Gaussian PSF, and the camera equation's f-number and transmittance."""
+
+    blur_sigma_px: Number = field(
+        "Gaussian point-spread function sigma, pixels (0 = none)", 0.0, ge=0
+    )
+    f_number: Number = field("lens f-number N (camera equation E = pi L T / (4 N^2))", 2.0, gt=0)
+    transmittance: Number = field("lens transmittance T", 0.9, gt=0, le=1)
+
+
+class _Photometry(Section):
+    """The keys that give a light physical units (with a sensor section)."""
+
+    luminance_cd_m2: Number | None = field(
+        "luminance at light level 1, cd/m^2 (physical mode)", None, gt=0
+    )
+    radiance_w_sr_m2: Number | None = field(
+        "radiance at light level 1, W/(sr m^2), instead of luminance", None, gt=0
+    )
+    spectrum: CurveSpec | None = field(
+        "a colour-science SPD name, {cct_k: K}, {peak_nm: nm, fwhm_nm: nm} or {csv: file} "
+        "(default D65)",
+        None,
+    )
+
+
+class BackgroundSpec(_Photometry):
+    """The background: a level, optionally an image and a light driving it."""
+
+    level: Number | None = field(
+        "background level in the light model's units (default 1 with an image or a source, else 0)",
+        None,
+        ge=0,
+    )
+    image: Text | None = field(
+        "PNG, TIFF or EXR file (relative to the scene file), resized to the frame; its linear "
+        "values scale the level",
+        None,
+    )
+    image_encoding: choice(("srgb", "linear")) | None = field(  # type: ignore[valid-type]
+        "how the image's values encode light: srgb (8/16-bit default) or linear (EXR default)",
+        None,
+    )
+    source: Source | None = field("a light model lighting the background (default: steady)", None)
+
+
+class CircleSpec(Section):
+    """A disc."""
+
+    center: Point = field("centre [x, y], pixels")
+    radius: Number = field("radius, pixels", gt=0)
+
+
+class LightSpec(_Photometry):
+    """A light patch: a shape on the image and the light model that drives it."""
+
+    name: Text = field("unique name of the light")
+    rect: Annotated[list[Number], Field(min_length=4, max_length=4)] | None = field(
+        "[x, y, width, height] in pixels, x = left column, y = top row", None
+    )
+    circle: CircleSpec | None = field("a disc", None)
+    polygon: Annotated[list[Point], Field(min_length=3)] | None = field(
+        "vertices [[x, y], ...], pixels", None
+    )
+    source: Source = field("the light model driving the patch")
+    roi: Flag = field("give this light a default ROI", True)
+
+
+class RoiSpec(Section):
+    """A measurement region ``frame[y:y+height, x:x+width]``."""
+
+    name: Text = field("unique ROI name")
+    x: Integer = field("left column", ge=0)
+    y: Integer = field("top row", ge=0)
+    width: Integer = field("width in columns", ge=1)
+    height: Integer = field("height in rows", ge=1)
+    light: Text | None = field("the light this ROI watches (informative)", None)
+
+
+class MeasureSpec(Section):
+    """How ``measure`` treats this scene's videos unless told otherwise."""
+
+    start_frame: Integer = field("first frame measured", 0, ge=0)
+    reference_off_frames: FrameRange | None = field(
+        "frames [A, B) whose mean is X_ref,off: A included, B excluded", None
+    )
+    reference_on_frames: FrameRange | None = field(
+        "frames [A, B) whose mean is X_ref,on: A included, B excluded", None
+    )
+    reference_off_roi: Text | None = field("ROI whose mean is X_ref,off", None)
+    reference_on_roi: Text | None = field("ROI whose mean is X_ref,on", None)
+    threshold: Number = field("FDI Weber threshold", 0.1, ge=0)
+    delta: Number = field("MMP tolerance", 0.1, ge=0)
+
+
+class DisplaySpec(Section):
+    """The display mapping of the MP4."""
+
+    white: NumberOrAuto = field(
+        "signal shown as full white, au, or auto (the largest reachable signal)", "auto"
+    )
+    transfer: choice(TRANSFERS) = field("display transfer curve", "srgb")  # type: ignore[valid-type]
+    tonemap: choice(TONEMAPS) = field(  # type: ignore[valid-type]
+        "global tone mapping of the merged HDR image (physical mode)", "reinhard"
+    )
+    middle: NumberOrAuto = field(
+        "merged signal shown at mid display level, DN, or auto (the longest exposure's saturation)",
+        "auto",
+    )
+
+    @property
+    def white_value(self) -> float | None:
+        """``white`` as a number, None for auto."""
+        return None if self.white == "auto" else float(self.white)
+
+    @property
+    def middle_value(self) -> float | None:
+        """``middle`` as a number, None for auto."""
+        return None if self.middle == "auto" else float(self.middle)
+
+
+class VideoSpec(Section):
+    """H.264 encoder settings."""
+
+    crf: Integer = field(
+        "H.264 constant rate factor (0 = lossless luma, 18 visually lossless)", 18, ge=0, le=51
+    )
+    preset: choice(X264_PRESETS) = field("libx264 preset", "medium")  # type: ignore[valid-type]
+
+
+class OutputSpec(Section):
+    """What a render writes."""
+
+    formats: Annotated[list[choice(FORMATS)], Field(min_length=1)] = field(  # type: ignore[valid-type]
+        "what to write: exr frames, mp4 display video, mkv lossless 16-bit video",
+        ["exr", "mp4"],
+    )
+    compression: choice(EXR_COMPRESSIONS) = field("EXR compression (lossless)", "zip")  # type: ignore[valid-type]
+    display: DisplaySpec = field("display mapping of the MP4", DisplaySpec)
+    video: VideoSpec = field("H.264 encoder settings", VideoSpec)
+    lossless_white: Number | None = field(
+        "signal mapped to code 65535 in the lossless video, au (default: the display white)",
+        None,
+        gt=0,
+    )
+
+
+_Knee = Annotated[list[Number], Field(min_length=2, max_length=2)]
+
+
+class ADCSpec(Section):
+    """Analogue-to-digital conversion."""
+
+    bits: Integer = field("ADC resolution", DEFAULT_ADC.bits, ge=8, le=24)
+    gain_e_per_dn: Number = field(
+        "conversion gain, electrons per DN", DEFAULT_ADC.gain_e_per_dn, gt=0
+    )
+    black_level_dn: Number = field("black level (pedestal), DN", DEFAULT_ADC.black_level_dn, ge=0)
+    companding: Annotated[list[_Knee], Field(min_length=2)] | None = field(
+        "PWL companding knee points [[in_dn, out_code], ...] from [0, 0] to [2^bits - 1, top]",
+        None,
+    )
+
+
+class FiltersSpec(Section):
+    """Measured filter curves per channel kind (``{R: {csv: file}, ...}``)."""
+
+    R: CurveSpec | None = field("transmittance of the R filter", None)
+    G: CurveSpec | None = field("transmittance of the G filter", None)
+    B: CurveSpec | None = field("transmittance of the B filter", None)
+    C: CurveSpec | None = field("transmittance of the C filter", None)
+    Y: CurveSpec | None = field("transmittance of the Y filter", None)
+    M: CurveSpec | None = field("transmittance of the M filter", None)
+    T: CurveSpec | None = field("transmittance of the T filter", None)
+    I: CurveSpec | None = field("transmittance of the I filter", None)  # noqa: E741 - a CFA kind
+
+    def curves(self) -> dict[str, Any]:
+        """The curves given, by kind."""
+        return {k: getattr(self, k) for k in CHANNEL_KINDS if getattr(self, k) is not None}
+
+
+_P = TYPICAL_PIXEL
+
+
+class SensorSpec(Section):
+    """A physical sensor: spectra, CFA, noise, ADC (defaults: a typical automotive pixel)."""
+
+    pixel_pitch_um: Number = field("pixel pitch, um", 3.0, gt=0)
+    cfa: Text = field(
+        "colour filter array: RGGB, GRBG, GBRG, BGGR, RCCC, RCCB, RCCG, RGBC, mono, or a custom "
+        "2x2/4x4 string such as RCCB, read row by row",
+        "RGGB",
+    )
+    qe: CurveSpec = field("quantum efficiency: silicon (default) or {csv: file}", "silicon")
+    filters: FiltersSpec = field(
+        "measured filter curves per channel kind, {R: {csv: file}, ...}", FiltersSpec
+    )
+    full_well_e: Number = field("full-well capacity, electrons", _P.full_well_e, gt=0)
+    read_noise_e: Number = field("read noise, e- rms", _P.read_noise_e, ge=0)
+    dark_current_e_per_s: Number = field(
+        "dark current at 25 C, e-/s", _P.dark_current_e_per_s, ge=0
+    )
+    temperature_c: Number = field("sensor temperature, C", _P.temperature_c)
+    dark_doubling_c: Number = field(
+        "temperature step that doubles the dark current, C", _P.dark_doubling_c, gt=0
+    )
+    prnu: Number = field("photo-response non-uniformity, fraction (rms)", _P.prnu, ge=0, lt=1)
+    dsnu_e: Number = field("dark-signal non-uniformity, e- rms", _P.dsnu_e, ge=0)
+    row_noise_e: Number = field("row noise, e- rms per row and frame", _P.row_noise_e, ge=0)
+    noise: Flag = field("random terms on (false: the exact mean signal)", _P.noise)
+    seed: Integer | None = field(
+        "seed of the sensor's random generators (default: the scene's seed)", None, ge=0
+    )
+    adc: ADCSpec = field("analogue-to-digital conversion", ADCSpec)
+
+
+class HDRExposureSpec(Section):
+    """One exposure of a multi-exposure row."""
+
+    exposure_ms: Number = field("exposure time, ms", gt=0)
+    sensitivity: Number = field("relative sensitivity (gain) of this exposure", 1.0, gt=0)
+    full_well_e: Number | None = field(
+        "full well of this exposure, e- (default: the sensor's)", None, gt=0
+    )
+
+
+class MergeSpec(Section):
+    """How the exposures are merged."""
+
+    method: choice(("alpha",)) = field("merge method", "alpha")  # type: ignore[valid-type]
+    start: Number = field(
+        "alpha blend starts at this fraction of the longer exposure's saturation", 0.8, gt=0, lt=1
+    )
+    end: Number = field(
+        "alpha reaches 0 at this fraction of the longer exposure's saturation", 0.95, gt=0, le=1
+    )
+
+
+class HDRSpec(Section):
+    """Multi-exposure HDR (needs a sensor)."""
+
+    exposures: Annotated[list[HDRExposureSpec], Field(min_length=1)] = field(
+        "exposures, longest first"
+    )
+    timing: choice(HDR_TIMINGS) = field(  # type: ignore[valid-type]
+        "sequential (staggered), simultaneous (split pixel) or explicit", "sequential"
+    )
+    gap_us: Number = field("dead time between sequential exposures, us", 0.0, ge=0)
+    offsets_ms: list[Annotated[Number, Field(ge=0)]] | None = field(
+        "start of each exposure in the row's time, ms (timing explicit)", None
+    )
+    merge: MergeSpec = field("how the exposures are merged", MergeSpec)
+
+
+#: A YAML null is a section with every default (:class:`~flickervideo.scene.fields.Section`);
+#: for the optional ``sensor`` too, so ``sensor:`` alone is a sensor with every default, while
+#: ``hdr:`` alone is no HDR.
+
+
+class SceneFile(Section):
+    """A scene file: camera, background, light patches and ROIs."""
+
+    name: Text | None = field("scene name (default: the file name without extension)", None)
+    description: Text | None = field("free text", None)
+    seed: Integer = field("seed of every random generator of a run", 0, ge=0)
+    camera: CameraSpec = field("sensor geometry and timing")
+    optics: OpticsSpec = field("optics", OpticsSpec)
+    sensor: SensorSpec | None = field(
+        "a physical sensor: spectra, CFA, noise, ADC (omit for the paper's arbitrary unit)", None
+    )
+    hdr: HDRSpec | None = field("multi-exposure HDR (needs a sensor)", None)
+    background: BackgroundSpec = field("the background", BackgroundSpec)
+    lights: list[LightSpec] = field(
+        "light patches, painted in order (later ones cover earlier ones)", []
+    )
+    rois: list[RoiSpec] | None = field(
+        "measurement ROIs (default: the inner part of each light, plus the background)", None
+    )
+    measure: MeasureSpec = field("defaults for measure", MeasureSpec)
+    output: OutputSpec = field("what a render writes", OutputSpec)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _empty_sensor(cls, data: Any) -> Any:
+        if isinstance(data, dict) and "sensor" in data and data["sensor"] is None:
+            data = dict(data, sensor={})
+        return data
+
+    @property
+    def physical(self) -> bool:
+        """True with a sensor section: signals in electrons and DN, not the paper's au."""
+        return self.sensor is not None
