@@ -19,7 +19,8 @@ import av
 import pytest
 from _cli import run_cli
 
-import flickervideo.render as render_mod
+import flickervideo.io.writers.exr as exr_writer_mod
+import flickervideo.io.writers.video as video_writer_mod
 from flickervideo.cli import main
 from flickervideo.errors import InputError
 
@@ -57,7 +58,7 @@ def test_render_writes_the_scene_formats(tmp_path):
     out = tmp_path / "runs" / "out"
     rc, stdout, err = run_cli(["render", str(_scene(tmp_path)), "-o", str(out), "-q"])
     assert rc == 0 and err == ""
-    assert stdout == f"wrote {out}/ (video.mp4, frames/, run.json, rois.json, groundtruth.csv)\n"
+    assert stdout == f"wrote {out}/ (frames/, video.mp4, run.json, rois.json, groundtruth.csv)\n"
     assert sorted(p.name for p in out.iterdir()) == [
         "frames", "groundtruth.csv", "rois.json", "run.json", "video.mp4",
     ]  # fmt: skip
@@ -191,7 +192,7 @@ def test_rerender_replaces_an_earlier_render(tmp_path):
 
 
 def _failing_exr(monkeypatch, after: int, exc: BaseException):
-    real = render_mod.write_exr
+    real = exr_writer_mod.write_exr
     calls = []
 
     def write_exr(*args, **kwargs):
@@ -200,7 +201,7 @@ def _failing_exr(monkeypatch, after: int, exc: BaseException):
         calls.append(1)
         real(*args, **kwargs)
 
-    monkeypatch.setattr(render_mod, "write_exr", write_exr)
+    monkeypatch.setattr(exr_writer_mod, "write_exr", write_exr)
     return calls
 
 
@@ -229,7 +230,7 @@ def test_failure_during_a_rerender_keeps_the_earlier_render(tmp_path, monkeypatc
 
 
 def test_unexpected_exception_propagates_and_leaves_nothing(tmp_path, monkeypatch):
-    real = render_mod.VideoWriter
+    real = video_writer_mod.VideoWriter
 
     class Exploding(real):
         def write(self, frame):
@@ -237,7 +238,7 @@ def test_unexpected_exception_propagates_and_leaves_nothing(tmp_path, monkeypatc
                 raise RuntimeError("encoder crashed (injected)")
             super().write(frame)
 
-    monkeypatch.setattr(render_mod, "VideoWriter", Exploding)
+    monkeypatch.setattr(video_writer_mod, "VideoWriter", Exploding)
     out = tmp_path / "out"
     with pytest.raises(RuntimeError, match="injected"):
         main(["render", str(_scene(tmp_path)), "-o", str(out), "-q", "--format", "mp4,mkv"])

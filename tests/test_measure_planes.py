@@ -390,7 +390,7 @@ def test_the_long_exposure_saturates_in_every_frame_and_alone_would_not_flicker(
     # ... which is far beyond the full well on every site (weights: e-/s at level 1; the RC edge
     # delays the light by about tau = 15 us, nothing against the margin of 3)
     plan = plan_render(scene)
-    weights = plan.weights[plan.names.index("headlamp")]
+    weights = plan.imaging.weights[plan.names.index("headlamp")]
     assert weights.min() * 2 * DUTY / F_HZ > 3 * 10000
     res = _measure(out, "raw.e0")
     lamp = [e for e in res.rois if e["roi"] == "headlamp"]
@@ -463,7 +463,7 @@ def test_the_split_pixel_sees_the_lamp_in_every_frame(split_pixel, tmp_path):
     assert on.min() >= 2 * DUTY / F_HZ * (1 - 1e-9)
     assert on.max() <= 3 * DUTY / F_HZ * (1 + 1e-9)
     plan = plan_render(scene)
-    w = plan.weights[plan.names.index("headlamp")]  # e-/s at level 1, per CFA kind
+    w = plan.imaging.weights[plan.names.index("headlamp")]  # e-/s at level 1, per CFA kind
     assert w.max() * 3 * DUTY / F_HZ / 256 < 10000  # the small photodiode never saturates
     # measured through the command line, per plane of the merged mosaic
     buf = io.StringIO()

@@ -74,7 +74,7 @@ def _light(name, rect, source):
 
 
 def _frames(scene):
-    return [(k, f) for k, f, _ in iter_frames(plan_render(scene))]
+    return [(f.k, f.channels["Y"]) for f in iter_frames(plan_render(scene))]
 
 
 def _window(scene, k, r):
@@ -267,9 +267,10 @@ def test_row_integrals_shape_and_order():
 def test_any_frame_can_be_rendered_alone():
     s = _scene([_light("a", [8, 4, 40, 36], SOURCES["ac_leading"])], camera={"frames": 20})
     plan = plan_render(s)
-    every = {k: f for k, f, _ in iter_frames(plan)}
+    every = {f.k: f.channels["Y"] for f in iter_frames(plan)}
     for k in (0, 9, 17):
-        ((k2, alone, _),) = list(iter_frames(plan, [k]))
+        (one,) = list(iter_frames(plan, [k]))
+        k2, alone = one.k, one.channels["Y"]
         assert k2 == k
         np.testing.assert_array_equal(alone, every[k])
 
@@ -305,7 +306,7 @@ def rendered(tmp_path_factory):
 def test_render_result(rendered):
     _, res, out, _, calls = rendered
     assert res.folder == out and calls == 12
-    assert res.files == ("video.mp4", "video_lossless.mkv", "frames/", "run.json", "rois.json",
+    assert res.files == ("frames/", "video.mp4", "video_lossless.mkv", "run.json", "rois.json",
                          "groundtruth.csv")  # fmt: skip
     assert sorted(p.name for p in out.iterdir()) == [
         "frames", "groundtruth.csv", "rois.json", "run.json", "video.mp4", "video_lossless.mkv",
@@ -520,7 +521,8 @@ def test_roi_ground_truth_weights_give_the_roi_mean():
     plan = plan_render(s)
     truth = roi_ground_truth(plan)["edge"]
     assert truth["area"] == 80
-    for _, frame, h in iter_frames(plan):
+    for f in iter_frames(plan):
+        frame, h = f.channels["Y"], f.row_integrals[0]
         exact = float(np.sum(h * truth["weights"])) / 80
         assert frame[2:10, 6:16].mean(dtype=np.float64) == pytest.approx(exact, rel=4 * F32)
     share = truth["main_source_share"]

@@ -25,9 +25,10 @@ Where the expected values come from:
   half-integer are allowed to differ by one code (the test checks that they are rare);
 - the HDR merge: ``sensor/hdr.py``'s docstring, m_0 = x_0, m_e = a m_{e-1} + (1 - a) r_e x_e
   with a = clip((end sat - x_{e-1}) / ((end - start) sat), 0, 1), written out here and compared
-  with ``flickervideo.sensor.alpha_merge`` of the raw layers (as ``render.sensor_frame`` does);
-- EXR channel names and header attributes: ``render.sensor_frame``'s and
-  ``render._static_attributes``' documentation (``raw.e0``, ``raw.e1``, ..., ``hdr``, one plane
+  with ``flickervideo.isp.alpha_merge`` of the raw layers (as ``PhysicalImaging.planes`` of
+  ``render.imaging`` does);
+- EXR channel names and header attributes: ``PhysicalImaging.planes``' and ``exr_attributes``'
+  documentation (``raw.e0``, ``raw.e1``, ..., ``hdr``, one plane
   per CFA kind with yellow as ``Ye``, and ``Y``), read back with the OpenEXR 3.5 bindings
   (``OpenEXR.File(path, separate_channels=True)``) directly, not with ``flickervideo.io``;
 - demosaicing: ``sensor/cfa.py``'s docstring (a kind's own sites keep the raw value; on a Bayer
@@ -37,7 +38,7 @@ Where the expected values come from:
 - randomness: DESIGN "Randomness" (generators derived per frame from the seed, so any frame can
   be rendered alone) and the schema's ``sensor.seed`` ("default: the scene's seed");
 - MP4: H.264 (libx264, crf 18, yuv420p, BT.709 limited range) decoded with PyAV. The stored
-  luma Y' is compared with the BT.709 limited-range luma of ``display_image``,
+  luma Y' is compared with the BT.709 limited-range luma of ``PhysicalImaging.display``,
   16 + 219 (0.2126 R + 0.7152 G + 0.0722 B) / 255, within 3 codes two pixels inside the patches
   (rounding 1, libx264's quantisation of flat content at crf 18 about 2; measured 2.4); RGB,
   converted by swscale with the BT.709 matrix given explicitly, within 10 codes there (an error
@@ -61,13 +62,7 @@ from av.video.reformatter import ColorRange, Colorspace
 
 from flickervideo.errors import ParameterError
 from flickervideo.isp import alpha_merge, to_display
-from flickervideo.render import (
-    display_image,
-    plan_render,
-    render,
-    row_integrals,
-    sensor_frame,
-)
+from flickervideo.render import plan_render, render, row_integrals
 from flickervideo.scene import scene_from_dict
 from flickervideo.sensor import saturation_dn
 
@@ -313,12 +308,12 @@ def test_plan_weights_are_the_camera_equation(tmp_path):
     plan = plan_render(_build(d, tmp_path))
     assert plan.names == ("background", "flat", "red")
     want_flat = [_weight(_flat_spd(3.0), k) for k in ("R", "C", "B")]
-    np.testing.assert_allclose(plan.weights[1], want_flat, rtol=1e-9)
-    np.testing.assert_array_equal(plan.weights[0], 0.0)  # a dark background (level 0)
+    np.testing.assert_allclose(plan.imaging.weights[1], want_flat, rtol=1e-9)
+    np.testing.assert_array_equal(plan.imaging.weights[0], 0.0)  # a dark background (level 0)
     # the LED's absolute scale comes from its luminance; its channel ratios do not
     led = [_weight(_led_spd(625, 20), k) for k in ("R", "C", "B")]
     np.testing.assert_allclose(
-        plan.weights[2] / plan.weights[2][0], np.divide(led, led[0]), rtol=1e-6
+        plan.imaging.weights[2] / plan.imaging.weights[2][0], np.divide(led, led[0]), rtol=1e-6
     )
 
 
@@ -534,7 +529,7 @@ def test_a_frame_rendered_alone_equals_the_same_frame_of_the_sequence(tmp_path):
     plan = plan_render(scene)
     for k in (0, 9):  # 9 is in the second block of row integrals (8 frames a block)
         h = [row_integrals(plan, [k], exposure=e)[:, 0, :] for e in range(2)]
-        alone = sensor_frame(plan, k, h)
+        alone = plan.imaging.planes(plan, k, h)
         assert set(alone) == set(files[k])
         for name, data in alone.items():
             np.testing.assert_array_equal(data, files[k][name], err_msg=f"frame {k} {name}")
@@ -720,7 +715,7 @@ def test_mp4_shows_the_display_image_of_the_merged_frame(tmp_path):
     interior[:6, :] = interior[42:, :] = True  # background
     for k, (luma, got) in enumerate(zip(lumas, rgbs, strict=True)):
         h = [row_integrals(plan, [k])[:, 0, :]]
-        want = display_image(plan, sensor_frame(plan, k, h))
+        want = plan.imaging.display(plan.imaging.planes(plan, k, h))
         assert want.shape == (H, W, 3) and want.dtype == np.uint8
         # BT.709 limited-range luma of the display image, by hand
         w = want.astype(np.float64)
@@ -787,14 +782,14 @@ def test_clipped_whites_are_shown_neutral_not_pink(tmp_path):
     )
     scene = _build(d)
     plan = plan_render(scene)
-    channels = sensor_frame(plan, 0, [row_integrals(plan, [0])[:, 0, :]])
+    channels = plan.imaging.planes(plan, 0, [row_integrals(plan, [0])[:, 0, :]])
     p = scene.sensor.pixels[0]
     sat = saturation_dn(p) - p.adc.black_level_dn
     for c in ("R", "G", "B"):
         np.testing.assert_array_equal(channels[c][16:32, 16:40], sat)  # every channel clipped
-    gains = [plan.white_balance[c] for c in ("R", "G", "B")]
+    gains = [plan.imaging.white_balance[c] for c in ("R", "G", "B")]
     assert max(gains) / min(gains) > 1.2  # white balance is far from neutral here
-    shown = display_image(plan, channels)
+    shown = plan.imaging.display(channels)
     patch = shown[16:32, 16:40].reshape(-1, 3)
     assert (patch == patch[0]).all() and patch[0][0] == patch[0][1] == patch[0][2]
     v = sat * min(gains) / sat  # the ceiling over the default middle (the saturation)

@@ -187,7 +187,7 @@ def _row_levels(scene):
     img = plan.background
     mask = img > 0.02
     out = []
-    for _, frame, _ in iter_frames(plan):
+    for frame in (f.channels["Y"] for f in iter_frames(plan)):
         ratio = np.divide(frame, img, out=np.full(frame.shape, np.nan), where=mask)
         out.append(ratio)
     return out
@@ -239,7 +239,9 @@ def test_traffic_light_red_is_lit_for_three_seconds_then_dark():
     dark = t0[:, 0, 0] >= 3.0
     assert lit.sum() == 90 and dark.sum() == 90  # frames 0-89 and 90-179
     plan = plan_render(s)
-    means = np.array([f[red.slices].mean(dtype=np.float64) for _, f, _ in iter_frames(plan)])
+    means = np.array(
+        [f[red.slices].mean(dtype=np.float64) for f in (x.channels["Y"] for x in iter_frames(plan))]
+    )
     # dark: the faint level 0.04 for the 1 ms exposure, in every frame
     np.testing.assert_allclose(means[dark], 0.04 * 1.0, rtol=1e-6)
     # lit: a 200 Hz PWM of 4 x 40 % on average (1.6 au), every frame well above the faint level

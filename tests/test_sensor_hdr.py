@@ -13,9 +13,9 @@ Where the expected values come from:
   pixel, whose mean photo-electrons are rate x exposure x sensitivity, so the merged value must
   be rate x t_0 x s_0 / gain (DN of the longest exposure). The pixel chain runs with
   ``noise=False`` (the exact mean chain, quantised) and the merge is fed as
-  ``flickervideo.render.sensor_frame`` feeds it: ``linear_dn`` of each exposure, ratios
-  t_0 s_0 / (t_e s_e), saturations ``linear_dn(saturation_dn(params))``. The error bound is the
-  quantisation alone: exposure e carries at most q_e = 0.5 DN of rounding (plus half a code over
+  ``PhysicalImaging.planes`` of ``flickervideo.render.imaging`` feeds it: ``linear_dn`` of each
+  exposure, ratios t_0 s_0 / (t_e s_e), saturations ``linear_dn(saturation_dn(params))``. The
+  error bound is the quantisation alone: exposure e carries at most q_e = 0.5 DN of rounding (plus half a code over
   the segment slope with companding), r_e q_e in the longest exposure's DN; the merge is a convex
   combination, so its error is at most max r_e q_e over the exposures with a non-zero weight,
   plus float32 rounding (2^-24 relative per float32 step: electrons, the division by the gain,
@@ -374,14 +374,14 @@ class HDRCamera:
     end: float = 0.95
 
     @property
-    def ratios(self) -> list[float]:  # as render.sensor_frame: t_0 s_0 / (t_e s_e)
+    def ratios(self) -> list[float]:  # as PhysicalImaging.planes: t_0 s_0 / (t_e s_e)
         ref = self.exposures_s[0] * self.sensitivities[0]
         return [ref / (t * s) for t, s in zip(self.exposures_s, self.sensitivities, strict=True)]
 
     @property
     def saturations(self) -> list[float]:
         # linear DN above black, as saturation_dn documents: saturation_dn - black_level_dn
-        # (render.sensor_frame once decompanded this linear value a second time; see
+        # (PhysicalImaging.planes once decompanded this linear value a second time; see
         # test_render_merge_falls_back_with_a_companding_adc)
         return [saturation_dn(p) - p.adc.black_level_dn for p in self.pixels]
 
@@ -536,7 +536,7 @@ def test_linearity_check_can_fail(name):
     wrong[0] = 1.0
     assert worst(ratios=wrong) > 10
     # saturations at the ADC's top rather than the full well's DN (saturation_dn): what
-    # render.sensor_frame had under companding (test_render_merge_falls_back_with_a_companding_adc)
+    # the render had under companding (test_render_merge_falls_back_with_a_companding_adc)
     adc = cam.pixels[0].adc
     assert worst(saturations=[adc.max_dn - adc.black_level_dn] * 3) > 10
 
@@ -648,7 +648,7 @@ def _render_lamp_hdr(companding):
     """Merged HDR of frame 0 of the shipped headlamp scene, shrunk, a DC lamp, noise off."""
     import yaml
 
-    from flickervideo.render import plan_render, row_integrals, sensor_frame
+    from flickervideo.render import plan_render, row_integrals
     from flickervideo.scene.load import default_scene_path, scene_from_dict
 
     with open(default_scene_path().parent / "headlamp_hdr.yaml") as f:
@@ -662,7 +662,7 @@ def _render_lamp_hdr(companding):
     data["lights"][0]["source"] = {"kind": "constant", "level": 1.0}
     plan = plan_render(scene_from_dict(data))
     h = [row_integrals(plan, [0], exposure=e)[:, 0, :] for e in range(3)]
-    return sensor_frame(plan, 0, h)["hdr"]
+    return plan.imaging.planes(plan, 0, h)["hdr"]
 
 
 def test_render_merge_falls_back_with_a_companding_adc():

@@ -13,9 +13,11 @@ from .p2020 import fdi, fmi, mmp
 from .phase_average import PhaseAveraged, PhaseSignal, phase_averaged
 from .references import (
     MMP_REFERENCES,
+    Reference,
     dc_equivalent,
     off_level,
     on_level,
+    references,
     saturated,
     segment_mean,
     x_ref_on,
@@ -25,6 +27,7 @@ __all__ = [
     "MMP_REFERENCES",
     "PhaseAveraged",
     "PhaseSignal",
+    "Reference",
     "apparent_frequency",
     "dc_equivalent",
     "dominant_frequency",
@@ -36,6 +39,7 @@ __all__ = [
     "on_level",
     "percent_flicker",
     "phase_averaged",
+    "references",
     "saturated",
     "segment_mean",
     "x_ref_on",

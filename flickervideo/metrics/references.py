@@ -1,7 +1,10 @@
 """The reference levels the flicker metrics compare against, and the saturation flag.
 
 Exports :data:`MMP_REFERENCES`, :func:`off_level`, :func:`on_level`, :func:`dc_equivalent`,
-:func:`segment_mean`, :func:`x_ref_on` and :func:`saturated`.
+:func:`segment_mean`, :func:`x_ref_on`, :func:`saturated`, and :class:`Reference` with
+:func:`references`, the one place where ``render``, ``measure`` and ``study`` take the
+references of a set of series: from stretches of frames, from reference ROIs, from the light
+model, or the segment mean.
 
 The seed paper's Discussion shows that the MMP result hinges on X_ref,on. The project offers
 three references side by side and names the one behind every number:
@@ -19,6 +22,8 @@ Signal units here are the paper's arbitrary unit: level x milliseconds.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -30,9 +35,11 @@ from ..light.base import Light
 
 __all__ = [
     "MMP_REFERENCES",
+    "Reference",
     "dc_equivalent",
     "off_level",
     "on_level",
+    "references",
     "saturated",
     "segment_mean",
     "x_ref_on",
@@ -128,3 +135,88 @@ def saturated(x: npt.ArrayLike, *, level: float) -> Any:
         raise ParameterError(f"x must hold at least one frame on axis 0, got shape {arr.shape}")
     out = np.any(arr >= lv, axis=0)
     return bool(out) if np.ndim(out) == 0 else out
+
+
+@dataclass(frozen=True)
+class Reference:
+    """A reference level per series, what it is, and how it was taken.
+
+    ``kind`` is ``"frames"`` (a stretch of frames of each series), ``"roi"`` (a reference
+    series over the measured frames), ``"segment_mean"`` (each series over the measured frames)
+    or the name of a model reference (``"off_level"``, ``"on_level"``, ``"dc_equivalent"``);
+    ``source`` says it in words, for outputs.
+    """
+
+    values: npt.NDArray[np.float64]
+    kind: str
+    source: str
+
+
+def references(
+    series: npt.ArrayLike,
+    *,
+    start_frame: int = 0,
+    off_frames: tuple[int, int] | Sequence[int] | None = None,
+    off_columns: Sequence[int] | None = None,
+    off_name: str | None = None,
+    on_frames: tuple[int, int] | Sequence[int] | None = None,
+    on_columns: Sequence[int] | None = None,
+    on_name: str | None = None,
+) -> tuple[Reference | None, Reference]:
+    """X_ref,off and X_ref,on of a set of series, taken from the series themselves.
+
+    Parameters
+    ----------
+    series : (F, n) array_like
+        Every frame of each series (the references may come from frames before
+        ``start_frame``).
+    start_frame : int
+        The first measured frame.
+    off_frames, on_frames : (A, B), optional
+        The reference is each series' mean over frames A .. B-1.
+    off_columns, on_columns : sequence of int, optional
+        The reference of series j is the mean over the measured frames of series
+        ``columns[j]`` (a reference patch; on a CFA, the patch's plane of the same kind).
+    off_name, on_name : str, optional
+        The reference patch's name, for the description.
+
+    Returns
+    -------
+    off : Reference or None
+        None when neither frames nor columns are given (FDI is then not defined).
+    on : Reference
+        The segment mean when neither frames nor columns are given.
+    """
+    x_all = np.asarray(series, dtype=np.float64)
+    x = x_all[start_frame:]
+
+    def stretch(ab: Sequence[int]) -> tuple[npt.NDArray[np.float64], str]:
+        a, b = int(ab[0]), int(ab[1])
+        return x_all[a:b].mean(axis=0), f"mean of each ROI over frames {a}..{b - 1}"
+
+    def patch(cols: Sequence[int], name: str | None) -> tuple[npt.NDArray[np.float64], str]:
+        return (
+            np.array([x[:, c].mean() for c in cols]),
+            f"mean of ROI {name!r} over the measured frames",
+        )
+
+    off = None
+    if off_frames is not None:
+        values, text = stretch(off_frames)
+        off = Reference(values, "frames", text)
+    elif off_columns is not None:
+        values, text = patch(off_columns, off_name)
+        off = Reference(values, "roi", text)
+    if on_frames is not None:
+        values, text = stretch(on_frames)
+        on = Reference(values, "frames", text)
+    elif on_columns is not None:
+        values, text = patch(on_columns, on_name)
+        on = Reference(values, "roi", text)
+    else:
+        on = Reference(
+            x.mean(axis=0),
+            "segment_mean",
+            "segment mean (mean of each ROI over the measured frames)",
+        )
+    return off, on

@@ -1,0 +1,172 @@
+"""The renderer: a scene becomes frames, every row integrated exactly over its own exposure.
+
+Contract: the orchestrator. It plans once (:mod:`~flickervideo.render.plan`), runs the one frame
+loop (:mod:`~flickervideo.render.frames`: row integrals, sensor, ISP) and hands each frame to
+the writers of the requested formats (:mod:`flickervideo.io.writers`) and to the manifest
+(:mod:`~flickervideo.render.manifest`), in a folder that appears whole or not at all. With no
+sensor model the pixel value is the seed paper's unit, the integral of the level over the
+exposure in ms times the coverage (a DC level of 1 seen for 11 ms gives 11.0).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from .._checks import one_of
+from ..errors import ParameterError
+from ..io.formats import FORMATS
+from ..io.outdir import output_folder
+from ..io.writers import WRITERS, FramePlanes, OrderedWriter, WritePlan, Writer
+from ..scene.model import Scene
+from .compose import compose, row_integrals
+from .frames import BLOCK_FRAMES, iter_frames
+from .imaging import AuImaging, Imaging, PhysicalImaging
+from .manifest import MARKER, ManifestWriter
+from .plan import Layer, RenderPlan, plan_render
+from .truth import RoiTruth, roi_ground_truth
+
+__all__ = [
+    "BLOCK_FRAMES",
+    "MARKER",
+    "AuImaging",
+    "Imaging",
+    "Layer",
+    "PhysicalImaging",
+    "RenderPlan",
+    "RenderResult",
+    "RoiTruth",
+    "compose",
+    "iter_frames",
+    "plan_render",
+    "render",
+    "roi_ground_truth",
+    "row_integrals",
+]
+
+
+@dataclass(frozen=True)
+class RenderResult:
+    """What :func:`render` wrote: the folder, the files, and the exact ROI series (F, n_roi)."""
+
+    folder: Path
+    files: tuple[str, ...]
+    roi_names: tuple[str, ...]
+    roi_series: npt.NDArray[np.float64]
+
+
+def _resolve_formats(scene: Scene, formats: Sequence[str] | None) -> tuple[str, ...]:
+    chosen = tuple(scene.output.formats if formats is None else formats)
+    if not chosen:
+        raise ParameterError(f"formats must name at least one of {', '.join(FORMATS)}")
+    for f in chosen:
+        if f not in FORMATS:
+            raise one_of("format", f, FORMATS)
+    return tuple(dict.fromkeys(chosen))
+
+
+def render(
+    scene: Scene,
+    out_dir: str | os.PathLike[str],
+    *,
+    formats: Sequence[str] | None = None,
+    overwrite: bool = False,
+    progress: Callable[[], None] | None = None,
+    command: list[str] | None = None,
+) -> RenderResult:
+    """Render a scene into a folder that appears whole or not at all.
+
+    Parameters
+    ----------
+    scene : Scene
+        From :func:`~flickervideo.scene.load_scene`.
+    out_dir : path-like
+        The output folder; an earlier render there (it holds ``run.json``) is replaced.
+    formats : sequence of {"exr", "mp4", "mkv"}, optional
+        Default: the scene's ``output.formats``.
+    overwrite : bool
+        Replace a non-empty folder that is not an earlier render.
+    progress : callable, optional
+        Called once per frame written.
+    command : list of str, optional
+        The command line recorded in ``run.json``.
+
+    Returns
+    -------
+    RenderResult
+        ``roi_series`` is (F, n_roi) in au, or in physical mode the exact mean photo-electrons of
+        the first exposure (all exposures are in ``groundtruth.csv``).
+    """
+    fmts = _resolve_formats(scene, formats)
+    plan = plan_render(scene)
+    plan.imaging.check_formats(fmts)
+    truth = RoiTruth.of(plan)
+    manifest = ManifestWriter(plan, truth, fmts, command)
+    ordered = [f for f in WRITERS if f in fmts]  # the registry's order: exr, mp4, mkv
+    writers: list[Writer] = [WRITERS[f]() for f in ordered] + [manifest]
+    target = Path(out_dir)
+    with output_folder(target, marker=MARKER, overwrite=overwrite) as tmp:
+        write_plan = _write_plan(plan, tmp)
+        opened: list[Writer] = []
+        try:
+            for w in writers:
+                w.open(write_plan)
+                opened.append(w)
+            _run(plan, truth, fmts, opened, progress)
+            for w in opened:
+                w.close()
+        except BaseException:
+            for w in opened:
+                w.abort()
+            raise
+    files = (*(WRITERS[f].output for f in ordered), "run.json", "rois.json", "groundtruth.csv")
+    return RenderResult(target, files, truth.names, manifest.roi_series)
+
+
+def _write_plan(plan: RenderPlan, folder: Path) -> WritePlan:
+    scene, imaging = plan.scene, plan.imaging
+    static = imaging.exr_attributes()
+    return WritePlan(
+        folder=folder,
+        width=scene.camera.width,
+        height=scene.camera.height,
+        fps=scene.camera.fps,
+        frames=scene.camera.frames,
+        compression=scene.output.compression,
+        crf=scene.output.video.crf,
+        preset=scene.output.video.preset,
+        transfer=scene.output.display.transfer,
+        attributes=lambda k: {**static, **imaging.frame_attributes(k)},
+        contents=imaging.contents(),
+    )
+
+
+def _run(
+    plan: RenderPlan,
+    truth: RoiTruth,
+    fmts: tuple[str, ...],
+    writers: list[Writer],
+    progress: Callable[[], None] | None,
+) -> None:
+    """The frame loop into the writers, on one background writer thread."""
+
+    def write(k: int, frame: FramePlanes) -> None:
+        for w in writers:
+            w.write(k, frame)
+
+    frames = iter_frames(plan, display="mp4" in fmts, lossless="mkv" in fmts, truth=truth)
+    with OrderedWriter(write, depth=2) as queue:
+        try:
+            for frame in frames:
+                queue.put(frame.k, frame)
+                if progress is not None:
+                    progress()
+            queue.finish()
+        except BaseException:
+            queue.cancel()
+            raise

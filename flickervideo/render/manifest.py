@@ -1,0 +1,200 @@
+"""The manifest of a render: ``run.json``, ``rois.json`` and ``groundtruth.csv``, as a writer.
+
+Exports :class:`ManifestWriter`. It receives every frame's exact ROI means like any writer
+receives its planes, and on :meth:`~ManifestWriter.close` writes the records; each part of
+``run.json`` comes from the stage that knows it: the resolved scene, the camera's timing, each
+writer's description of its output, the imaging's signal unit and own sections, the ground
+truth of every ROI with the metrics of its exact series.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ..io.provenance import provenance, write_json
+from ..io.writers import WRITERS, FramePlanes, WritePlan, Writer
+from ..metrics import fdi, fmi, mmp, references
+from .plan import RenderPlan
+from .truth import RoiTruth
+
+__all__ = ["MARKER", "ManifestWriter"]
+
+#: The file that marks a folder as a render.
+MARKER = "run.json"
+
+
+class ManifestWriter(Writer):
+    """Write the render's records when it closes.
+
+    Parameters
+    ----------
+    plan : RenderPlan
+    truth : RoiTruth
+    formats : sequence of str
+        The formats written.
+    command : list of str, optional
+        The command line recorded.
+    """
+
+    format = "manifest"
+    output = "run.json"
+    record_key = "run.json"
+
+    def __init__(
+        self,
+        plan: RenderPlan,
+        truth: RoiTruth,
+        formats: Sequence[str],
+        command: list[str] | None = None,
+    ) -> None:
+        self.plan = plan
+        self.truth = truth
+        self.formats = tuple(formats)
+        self.command = command
+        cam = plan.scene.camera
+        self.series = np.zeros((cam.frames, len(truth.names), len(cam.exposures_ms)))
+
+    def open(self, plan: WritePlan) -> None:  # noqa: D102
+        self._write_plan = plan
+
+    def write(self, k: int, planes: FramePlanes) -> None:  # noqa: D102
+        if planes.truth is not None:
+            self.series[k] = planes.truth
+
+    def abort(self) -> None:
+        """Nothing to undo: nothing is written before :meth:`close`."""
+
+    def close(self) -> None:
+        """Write ``rois.json``, ``run.json`` and ``groundtruth.csv``."""
+        folder = self._write_plan.folder
+        scene = self.plan.scene
+        write_json(
+            folder / "rois.json",
+            {
+                "rois": [r.to_dict() for r in scene.rois],
+                **scene.measure.model_dump(),
+                "source": "flickervideo render",
+                "scene": scene.name,
+            },
+        )
+        write_json(folder / MARKER, self.record())
+        self._write_series(folder / "groundtruth.csv")
+
+    def record(self) -> dict[str, Any]:
+        """The content of ``run.json``."""
+        scene, plan, imaging = self.plan.scene, self.plan, self.plan.imaging
+        outputs: dict[str, Any] = {
+            "formats": list(self.formats),
+            "exr_compression": scene.output.compression,
+        }
+        for fmt, cls in WRITERS.items():
+            outputs[cls.record_key] = (
+                cls.describe(self._write_plan) if fmt in self.formats else None
+            )
+        return {
+            "kind": "flickervideo render",
+            "scene": scene.resolved,
+            "scene_file": None if scene.path is None else str(scene.path),
+            "seed": scene.seed,
+            "timing": self._timing(),
+            "signal_unit": imaging.signal_unit,
+            "outputs": outputs,
+            "sources": list(plan.names),
+            "ground_truth": {
+                "start_frame": scene.measure.start_frame,
+                "rois": self._truth_entries(),
+                "series": f"groundtruth.csv: exact ROI mean per frame ({imaging.unit}, float64)",
+            },
+            **provenance(command=self.command),
+            **imaging.record(),
+        }
+
+    def _timing(self) -> dict[str, Any]:
+        cam = self.plan.scene.camera
+        return {
+            "fps": cam.fps,
+            "frames": cam.frames,
+            "exposure_ms": cam.exposure_ms,
+            "exposures_ms": list(cam.exposures_ms),
+            "offsets_ms": list(cam.offsets_ms),
+            "line_time_us": cam.line_time_us,
+            "readout_ms": cam.readout_ms,
+            "start_ms": cam.start_ms,
+            "window": "row r of frame k, exposure e: [start + k/fps + r*line_time + offset_e, "
+            "... + exposure_e]",
+            "row0_start_s": cam.timing().frame_start(np.arange(cam.frames)),
+        }
+
+    def _truth_entries(self) -> list[dict[str, Any]]:
+        scene = self.plan.scene
+        m = scene.measure
+        start = m.start_frame
+        names = self.truth.names
+        out = []
+        for j, name in enumerate(names):
+            t = self.truth.entries[name]
+            entry: dict[str, Any] = {
+                "name": name,
+                "light": t["main_source"],
+                "light_share": t["main_source_share"],
+                "fundamental_hz": t["fundamental_hz"],
+                "apparent_frequency_hz": t["apparent_frequency_hz"],
+                **self.plan.imaging.truth_stats(t["mean_au"], self.series[start:, j, :]),
+                "fmi": float(fmi(self.series[start:, j, 0])),
+            }
+            out.append(entry)
+        self._add_reference_metrics(out)
+        return out
+
+    def _add_reference_metrics(self, entries: list[dict[str, Any]]) -> None:
+        """FDI and MMP of the exact series with the scene's measure defaults, where defined."""
+        m = self.plan.scene.measure
+        names = self.truth.names
+        series = self.series[:, :, 0]
+
+        def columns(roi: str | None) -> list[int] | None:
+            return None if roi is None else [names.index(roi)] * len(names)
+
+        off, on = references(
+            series,
+            start_frame=m.start_frame,
+            off_frames=m.reference_off_frames,
+            off_columns=columns(m.reference_off_roi),
+            on_frames=m.reference_on_frames,
+            on_columns=columns(m.reference_on_roi),
+        )
+        x = series[m.start_frame :]
+        on_kind = "segment_mean" if on.kind == "segment_mean" else "reference"
+        for j, e in enumerate(entries):
+            if off is not None:
+                ref = float(off.values[j])
+                e["x_ref_off"] = ref
+                e["fdi"] = float(fdi(x[:, j], x_ref_off=ref, threshold=m.threshold))
+            e["x_ref_on"] = float(on.values[j])
+            e["x_ref_on_kind"] = on_kind
+            e["mmp"] = float(mmp(x[:, j], x_ref_on=float(on.values[j]), delta=m.delta))
+
+    def _write_series(self, path: Any) -> None:
+        names, series = self.truth.names, self.series
+        n_exp = series.shape[2]
+        # a physical render names each exposure's column, even with one exposure
+        labels = (
+            [f"{n}.e{e}" for n in names for e in range(n_exp)]
+            if self.plan.scene.physical
+            else list(names)
+        )
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            wr = csv.writer(fh)
+            wr.writerow(["frame", *labels])
+            for k in range(series.shape[0]):
+                wr.writerow([k, *(repr(float(v)) for v in series[k].reshape(-1))])
+
+    @property
+    def roi_series(self) -> npt.NDArray[np.float64]:
+        """(F, n_roi) exact ROI means of the first exposure."""
+        return self.series[:, :, 0]
