@@ -16,8 +16,8 @@ Where the expected values come from:
   ``PhysicalImaging.planes`` of ``flickervideo.render.imaging`` feeds it: ``linear_dn`` of each
   exposure, ratios t_0 s_0 / (t_e s_e), saturations ``linear_dn(saturation_dn(params))``. The
   error bound is the quantisation alone: exposure e carries at most q_e = 0.5 DN of rounding
-  (plus half a code over the segment slope with companding), r_e q_e in the longest exposure's DN; the merge is a convex
-  combination, so its error is at most max r_e q_e over the exposures with a non-zero weight,
+  (plus half a code over the segment slope with companding), r_e q_e in the longest exposure's
+  DN; the merge is a convex combination, so its error is at most max r_e q_e over the exposures with a non-zero weight,
   plus float32 rounding (2^-24 relative per float32 step: electrons, the division by the gain,
   the merged output; 4 steps allowed);
 - with noise on: the mean over many pixels converges to the same line; the tolerance is 4
