@@ -15,11 +15,11 @@ Where the expected values come from:
   ``noise=False`` (the exact mean chain, quantised) and the merge is fed as
   ``PhysicalImaging.planes`` of ``flickervideo.render.imaging`` feeds it: ``linear_dn`` of each
   exposure, ratios t_0 s_0 / (t_e s_e), saturations ``linear_dn(saturation_dn(params))``. The
-  error bound is the quantisation alone: exposure e carries at most q_e = 0.5 DN of rounding
-  (plus half a code over the segment slope with companding), r_e q_e in the longest exposure's
-  DN; the merge is a convex combination, so its error is at most max r_e q_e over the exposures with a non-zero weight,
-  plus float32 rounding (2^-24 relative per float32 step: electrons, the division by the gain,
-  the merged output; 4 steps allowed);
+  error bound is the quantisation alone: exposure e carries at most q_e = 0.5 DN of rounding (plus
+  half a code over the segment slope with companding), r_e q_e in the longest exposure's DN; the
+  merge is a convex combination, so its error is at most max r_e q_e over the exposures with a
+  non-zero weight, plus float32 rounding (2^-24 relative per float32 step: electrons, the division
+  by the gain, the merged output; 4 steps allowed);
 - with noise on: the mean over many pixels converges to the same line; the tolerance is 4
   standard errors of the mean plus the one bias the blend has, Cov(alpha(x), r x) =
   -r Var(x) / band for a level inside a blend band (the weight depends on the noisy long
