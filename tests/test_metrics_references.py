@@ -149,3 +149,38 @@ def test_saturated_bad_level_is_refused(level):
 def test_saturated_empty_signal_is_refused():
     with pytest.raises(ParameterError, match=r"x must hold at least one frame"):
         saturated(np.empty((0, 2)), level=1.0)
+
+
+# -- references(): the one helper of render, measure and study -----------------------------------
+
+
+def test_references_from_stretches_patches_and_the_segment():
+    # three series over 6 frames; frames 0-1 are the "off" stretch, 2-3 the "on" one
+    x = np.array([[1, 2, 3], [3, 4, 5], [7, 8, 9], [9, 10, 11], [4, 4, 4], [6, 6, 6]], float)
+    from flickervideo.metrics import references
+
+    r = references(x, start_frame=4, off_frames=(0, 2), on_frames=(2, 4))
+    np.testing.assert_array_equal(r.off.values, [2, 3, 4])  # by hand: means of rows 0 and 1
+    np.testing.assert_array_equal(r.on.values, [8, 9, 10])
+    assert (r.off.kind, r.on.kind) == ("frames", "frames")
+    assert r.off.source == "mean of each ROI over frames 0..1"
+    r = references(x, start_frame=4, off_columns=[2, 2, 2], off_name="bg")
+    np.testing.assert_array_equal(r.off.values, [5, 5, 5])  # series 2 over frames 4, 5
+    assert r.off.source == "mean of ROI 'bg' over the measured frames"
+    np.testing.assert_array_equal(r.on.values, [5, 5, 5])  # the segment mean of each series
+    assert r.on.kind == "segment_mean" and r.model == {}
+    assert references(x).off is None
+
+
+def test_references_from_a_light_go_through_the_pixel():
+    from flickervideo.metrics import references
+
+    led = PWM(frequency_hz=90, duty_cycle=0.1, offset=0.25, contrast=0.5)
+    r = references(np.ones(4), light=led, exposure_ms=11, scale=2.0, ceiling=10.0)
+    # the paper's levels: off 0.25, on 0.75, mean 0.3; x 11 ms x sensitivity 2, clipped at 10
+    assert float(r.model["off_level"].values[0]) == pytest.approx(5.5)
+    assert float(r.model["on_level"].values[0]) == 10.0  # 16.5 clipped
+    assert float(r.model["dc_equivalent"].values[0]) == pytest.approx(6.6)
+    assert float(r.on.values) == 1.0  # a 1-D series: scalar references
+    with pytest.raises(ParameterError, match="exposure_ms"):
+        references(np.ones(4), light=led)

@@ -14,6 +14,7 @@ from .phase_average import PhaseAveraged, PhaseSignal, phase_averaged
 from .references import (
     MMP_REFERENCES,
     Reference,
+    References,
     dc_equivalent,
     off_level,
     on_level,
@@ -28,6 +29,7 @@ __all__ = [
     "PhaseAveraged",
     "PhaseSignal",
     "Reference",
+    "References",
     "apparent_frequency",
     "dc_equivalent",
     "dominant_frequency",

@@ -36,6 +36,7 @@ from ..light.base import Light
 __all__ = [
     "MMP_REFERENCES",
     "Reference",
+    "References",
     "dc_equivalent",
     "off_level",
     "on_level",
@@ -152,24 +153,43 @@ class Reference:
     source: str
 
 
+@dataclass(frozen=True)
+class References:
+    """The references of a set of series.
+
+    ``off`` is X_ref,off (None without a stretch or a patch: FDI is then not defined); ``on`` the
+    X_ref,on the series give (a stretch, a patch, or else the segment mean); ``model`` the
+    references a light model gives through the pixel (``off_level``, ``on_level``,
+    ``dc_equivalent``), when a light is given.
+    """
+
+    off: Reference | None
+    on: Reference
+    model: dict[str, Reference]
+
+
 def references(
     series: npt.ArrayLike,
     *,
     start_frame: int = 0,
-    off_frames: tuple[int, int] | Sequence[int] | None = None,
+    off_frames: Sequence[int] | None = None,
     off_columns: Sequence[int] | None = None,
     off_name: str | None = None,
-    on_frames: tuple[int, int] | Sequence[int] | None = None,
+    on_frames: Sequence[int] | None = None,
     on_columns: Sequence[int] | None = None,
     on_name: str | None = None,
-) -> tuple[Reference | None, Reference]:
-    """X_ref,off and X_ref,on of a set of series, taken from the series themselves.
+    light: Light | None = None,
+    exposure_ms: float | None = None,
+    scale: float = 1.0,
+    ceiling: float = float("inf"),
+) -> References:
+    """X_ref,off and X_ref,on of a set of series: from the series, and from the light model.
 
     Parameters
     ----------
-    series : (F, n) array_like
+    series : (F, n) or (F,) array_like
         Every frame of each series (the references may come from frames before
-        ``start_frame``).
+        ``start_frame``); a single series may be 1-D (the values are then scalars).
     start_frame : int
         The first measured frame.
     off_frames, on_frames : (A, B), optional
@@ -179,44 +199,64 @@ def references(
         ``columns[j]`` (a reference patch; on a CFA, the patch's plane of the same kind).
     off_name, on_name : str, optional
         The reference patch's name, for the description.
+    light : Light, optional
+        A light model: its off (minimum), on (maximum) and mean levels seen for
+        ``exposure_ms`` through a pixel of sensitivity ``scale`` clipped at ``ceiling`` (au)
+        give the model references, one value for every series.
+    exposure_ms : float, optional
+        With ``light``.
 
     Returns
     -------
-    off : Reference or None
-        None when neither frames nor columns are given (FDI is then not defined).
-    on : Reference
-        The segment mean when neither frames nor columns are given.
+    refs : References
+        ``off``, ``on`` and, with a light, ``model``.
     """
     x_all = np.asarray(series, dtype=np.float64)
     x = x_all[start_frame:]
+    n = x_all.shape[1] if x_all.ndim > 1 else 1
 
-    def stretch(ab: Sequence[int]) -> tuple[npt.NDArray[np.float64], str]:
+    def stretch(ab: Sequence[int], what: str) -> Reference:
         a, b = int(ab[0]), int(ab[1])
-        return x_all[a:b].mean(axis=0), f"mean of each ROI over frames {a}..{b - 1}"
-
-    def patch(cols: Sequence[int], name: str | None) -> tuple[npt.NDArray[np.float64], str]:
-        return (
-            np.array([x[:, c].mean() for c in cols]),
-            f"mean of ROI {name!r} over the measured frames",
+        return Reference(
+            x_all[a:b].mean(axis=0), what, f"mean of each ROI over frames {a}..{b - 1}"
         )
+
+    def patch(cols: Sequence[int], name: str | None) -> Reference:
+        values = np.array([x[:, c].mean() for c in cols])
+        return Reference(values, "roi", f"mean of ROI {name!r} over the measured frames")
 
     off = None
     if off_frames is not None:
-        values, text = stretch(off_frames)
-        off = Reference(values, "frames", text)
+        off = stretch(off_frames, "frames")
     elif off_columns is not None:
-        values, text = patch(off_columns, off_name)
-        off = Reference(values, "roi", text)
+        off = patch(off_columns, off_name)
     if on_frames is not None:
-        values, text = stretch(on_frames)
-        on = Reference(values, "frames", text)
+        on = stretch(on_frames, "frames")
     elif on_columns is not None:
-        values, text = patch(on_columns, on_name)
-        on = Reference(values, "roi", text)
+        on = patch(on_columns, on_name)
     else:
         on = Reference(
             x.mean(axis=0),
             "segment_mean",
             "segment mean (mean of each ROI over the measured frames)",
         )
-    return off, on
+    model = {} if light is None else _model_references(light, exposure_ms, scale, ceiling, n)
+    return References(off, on, model)
+
+
+def _model_references(
+    light: Light, exposure_ms: float | None, scale: float, ceiling: float, n: int
+) -> dict[str, Reference]:
+    """Exposure x the light's off, on and mean levels, through the pixel (scale, clip)."""
+    if exposure_ms is None:
+        raise ParameterError("references from a light need exposure_ms")
+    e = check_positive("exposure_ms", exposure_ms)
+    out = {}
+    for kind, level, text in (
+        ("off_level", light.minimum(), "exposure x the light's off level"),
+        ("on_level", light.maximum(), "exposure x the light's on level"),
+        ("dc_equivalent", light.mean(), "exposure x the light's time average"),
+    ):
+        value = min(scale * e * level, ceiling)  # a reference patch sees the same pixel
+        out[kind] = Reference(np.full(n, value), kind, text)
+    return out

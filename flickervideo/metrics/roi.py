@@ -1,6 +1,7 @@
 """Regions of interest and the ROI signal: the mean of each region in each frame.
 
-Exports :class:`ROI`, :func:`check_rois`, :func:`roi_stats` and :class:`ROISeries`. An ROI is the
+Exports :class:`ROI`, :func:`check_rois`, :func:`region_stats`, :func:`roi_stats` and
+:class:`ROISeries`. An ROI is the
 integer rectangle ``frame[y:y+height, x:x+width]`` (``DESIGN.md`` conventions: x is the column of
 the left edge, y the row of the top edge). The P2020 chart protocol measures a light by the mean
 of its ROI in every frame; the maximum is kept too, to flag saturation.
@@ -17,7 +18,7 @@ import numpy.typing as npt
 
 from ..errors import ParameterError
 
-__all__ = ["ROI", "ROISeries", "check_rois", "roi_stats"]
+__all__ = ["ROI", "ROISeries", "check_rois", "region_stats", "roi_stats"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -87,29 +88,38 @@ def check_rois(rois: Sequence[ROI], *, height: int, width: int, source: str = ""
             )
 
 
-def roi_stats(
-    frame: npt.ArrayLike, rois: Iterable[ROI]
+def region_stats(
+    frame: npt.ArrayLike, regions: Sequence[tuple[slice, slice]]
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """Mean and maximum of each ROI in one frame.
+    """Mean and maximum of each region of one frame.
 
     Parameters
     ----------
     frame : (R, C) array_like
         One frame (one channel).
-    rois : iterable of ROI
+    regions : sequence of (rows, cols) slices
+        ``ROI.slices``, or stepped slices (one CFA plane of an ROI).
 
     Returns
     -------
-    mean, maximum : (n_roi,) ndarray
+    mean, maximum : (n,) ndarray
         In the frame's unit; the mean is accumulated in float64.
     """
     img = np.asarray(frame)
-    means, maxima = [], []
-    for r in rois:
-        region = img[r.slices]
-        means.append(float(np.mean(region, dtype=np.float64)))
-        maxima.append(float(np.max(region)))
-    return np.asarray(means), np.asarray(maxima)
+    means = np.empty(len(regions))
+    maxima = np.empty(len(regions))
+    for i, (ys, xs) in enumerate(regions):
+        region = img[ys, xs]
+        means[i] = np.mean(region, dtype=np.float64)
+        maxima[i] = np.max(region)
+    return means, maxima
+
+
+def roi_stats(
+    frame: npt.ArrayLike, rois: Iterable[ROI]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Mean and maximum of each ROI in one frame (:func:`region_stats` of their slices)."""
+    return region_stats(frame, [r.slices for r in rois])
 
 
 @dataclass(frozen=True)

@@ -160,7 +160,7 @@ class ManifestWriter(Writer):
         def columns(roi: str | None) -> list[int] | None:
             return None if roi is None else [names.index(roi)] * len(names)
 
-        off, on = references(
+        refs = references(
             series,
             start_frame=m.start_frame,
             off_frames=m.reference_off_frames,
@@ -168,6 +168,7 @@ class ManifestWriter(Writer):
             on_frames=m.reference_on_frames,
             on_columns=columns(m.reference_on_roi),
         )
+        off, on = refs.off, refs.on
         x = series[m.start_frame :]
         on_kind = "segment_mean" if on.kind == "segment_mean" else "reference"
         for j, e in enumerate(entries):

@@ -48,6 +48,7 @@ from ..metrics import (
     fmi,
     mmp,
     phase_averaged,
+    references,
     saturated,
 )
 from ..sensor.simple import apply_full_well, apply_sensitivity, check_full_well
@@ -198,14 +199,14 @@ def _evaluate(cfg: P2020Config, f: float, d: float, e_ms: float) -> ConfigResult
     raw = 1000.0 * light.integral(t0[:, 0, 0], t1[:, 0, 0])  # au: level x ms
     x = apply_full_well(apply_sensitivity(raw, cfg.sensitivity), cfg.full_well_au)
 
-    def ref(level: float) -> float:  # a reference patch goes through the same pixel
-        return min(cfg.sensitivity * e_ms * level, cfg.full_well_au)
-
-    x_off = ref(light.minimum())
+    refs = references(
+        x, light=light, exposure_ms=e_ms, scale=cfg.sensitivity, ceiling=cfg.full_well_au
+    )
+    x_off = float(refs.model["off_level"].values[0])
     refs_on = {
-        "on_level": ref(light.maximum()),
-        "dc_equivalent": ref(light.mean()),
-        "segment_mean": float(np.mean(x)),
+        "on_level": float(refs.model["on_level"].values[0]),
+        "dc_equivalent": float(refs.model["dc_equivalent"].values[0]),
+        "segment_mean": float(refs.on.values),
     }
     sig = PhaseSignal(light, exposure_ms=e_ms, scale=cfg.sensitivity, ceiling=cfg.full_well_au)
     pa_refs = dict(refs_on, segment_mean=sig.mean())

@@ -14,12 +14,12 @@ import numpy as np
 import numpy.typing as npt
 from matplotlib.figure import Figure
 
-from .errors import InputError
-from .isp.display import to_display
-from .metrics.roi import ROI
+from ..errors import InputError
+from ..isp.display import to_display
+from ..metrics.roi import ROI
 
 if TYPE_CHECKING:
-    from .measure import MeasureResult
+    from .core import MeasureResult
 
 __all__ = ["metrics_figure", "rois_image", "timeseries_figure"]
 

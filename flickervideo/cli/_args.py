@@ -1,0 +1,58 @@
+"""Option types and options that several commands share."""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["add_output", "add_overwrite", "add_quiet", "floats", "frame_range", "names"]
+
+
+def floats(text: str) -> tuple[float, ...]:
+    """``70,89`` as (70.0, 89.0)."""
+    try:
+        return tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated numbers, got {text!r}"
+        ) from None
+
+
+def names(text: str) -> list[str]:
+    """``a, b`` as ["a", "b"]."""
+    return [n.strip() for n in text.split(",") if n.strip()]
+
+
+def frame_range(text: str) -> tuple[int, int]:
+    """``A:B`` as (A, B), frames A..B-1."""
+    try:
+        a, b = (int(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected A:B (frames A..B-1), got {text!r}") from None
+    if not 0 <= a < b:
+        raise argparse.ArgumentTypeError(f"expected A:B with 0 <= A < B, got {text!r}")
+    return a, b
+
+
+def add_output(p: argparse.ArgumentParser, default: str | None, help_default: str) -> None:
+    """``-o/--output DIR``."""
+    p.add_argument(
+        "-o",
+        "--output",
+        default=default,
+        metavar="DIR",
+        help=f"output folder (default: {help_default})",
+    )
+
+
+def add_overwrite(p: argparse.ArgumentParser, what: str) -> None:
+    """``--overwrite``."""
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help=f"replace DIR even if it holds something other than {what}",
+    )
+
+
+def add_quiet(p: argparse.ArgumentParser, what: str = "no progress bar") -> None:
+    """``-q/--quiet``."""
+    p.add_argument("-q", "--quiet", action="store_true", help=what)

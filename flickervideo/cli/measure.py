@@ -1,0 +1,140 @@
+"""``flickervideo measure INPUT [--rois ROIS.json] [--json]``: metrics on ROIs of any video."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+from .._progress import Progress
+from ._args import add_output, add_overwrite, add_quiet, frame_range
+
+HELP = "measure FMI, FDI and MMP on ROIs of frames or a video"
+DESCRIPTION = (
+    "Measure the P2020 flicker metrics on ROIs: of a render folder (its EXR frames and "
+    "rois.json), an EXR/PNG/TIFF sequence (a folder or a glob pattern) or a video file (MP4, MKV, "
+    "AVI, ...). The ROI signal of a frame is its mean."
+)
+
+#: The options that override the measurement defaults (MeasureOptions' fields).
+_OVERRIDES = (
+    "start_frame",
+    "reference_off_frames",
+    "reference_on_frames",
+    "reference_off_roi",
+    "reference_on_roi",
+    "threshold",
+    "delta",
+    "saturation_level",
+)
+
+
+def _defaults() -> dict[str, Any]:
+    from ..measure import MeasureOptions
+
+    return {f.name: f.default for f in dataclasses.fields(MeasureOptions)}
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The command's options."""
+    d = _defaults()
+    p.add_argument("input", metavar="INPUT", help="render folder, image folder/pattern or video")
+    p.add_argument(
+        "--rois",
+        default=None,
+        metavar="ROIS.json",
+        help="ROI file (default: INPUT/rois.json of a render folder)",
+    )
+    add_output(p, None, "outputs/measure/<input name>")
+    p.add_argument(
+        "--channel",
+        default=None,
+        help="channel: Y (default; BT.601 luma of colour video), R, G, B, or an EXR channel name",
+    )
+    p.add_argument(
+        "--start-frame",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"first frame measured (default: {d['start_frame']}, or the render's)",
+    )
+    for kind in ("off", "on"):
+        p.add_argument(
+            f"--reference-{kind}-frames",
+            type=frame_range,
+            default=None,
+            metavar="A:B",
+            help=f"X_ref,{kind} = each ROI's mean over frames A..B-1",
+        )
+    p.add_argument(
+        "--reference-off-roi", default=None, metavar="NAME", help="X_ref,off = the mean of ROI NAME"
+    )
+    p.add_argument(
+        "--reference-on-roi",
+        default=None,
+        metavar="NAME",
+        help="X_ref,on = the mean of ROI NAME (default: the segment mean)",
+    )
+    p.add_argument(
+        "--threshold", type=float, default=None, help=f"FDI threshold (default {d['threshold']})"
+    )
+    p.add_argument("--delta", type=float, default=None, help=f"MMP delta (default {d['delta']})")
+    p.add_argument(
+        "--saturation-level",
+        type=float,
+        default=None,
+        help="pixel value at which an ROI counts as saturated (default: the code maximum of "
+        "integer input)",
+    )
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON on stdout")
+    add_overwrite(p, "a measurement")
+    add_quiet(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Measure; print the table (or JSON) and the folder written."""
+    from ..measure import measure, open_measurement, write_measure_report
+
+    overrides = {k: getattr(args, k) for k in _OVERRIDES}
+    src, rois, opts = open_measurement(
+        args.input, rois_path=args.rois, channel=args.channel, overrides=overrides
+    )
+    name = Path(args.input.rstrip("/")).name or "input"
+    for ch in "*?[":
+        name = name.replace(ch, "_")
+    out = Path(args.output) if args.output else Path("outputs") / "measure" / name
+    quiet = args.quiet or args.json
+    with Progress(
+        src.n_frames or 0, label=f"measure {name}", unit="frame", enabled=not quiet
+    ) as bar:
+        result = measure(src, rois, opts, progress=bar.update)
+    write_measure_report(result, src, out, overwrite=args.overwrite, command=args.command_line)
+    if args.json:
+        references = {
+            "x_ref_off": result.source["x_ref_off"],
+            "x_ref_on": result.source["x_ref_on"],
+        }
+        print(json.dumps({"rois": result.rois, "references": references, "notes": result.notes},
+                         indent=2))  # fmt: skip
+        return 0
+    _print_table(result.rois)
+    for note in result.notes:
+        print(f"note: {note}")
+    print(f"wrote {out}/ (timeseries.csv, metrics.json, timeseries.png, metrics.png, rois.png)")
+    return 0
+
+
+def _print_table(rois: list[dict[str, object]]) -> None:
+    def f(v: object) -> str:
+        return "-" if v is None else f"{v:.3f}" if isinstance(v, float) else str(v)
+
+    width = max([len(str(r["name"])) for r in rois] + [4])
+    print(f"{'ROI':{width}s}  {'FMI':>6s} {'FDI':>6s} {'MMP':>6s}  saturated")
+    for r in rois:
+        print(
+            f"{r['name']!s:{width}s}  {f(r['fmi']):>6s} {f(r['fdi']):>6s} {f(r['mmp']):>6s}  "
+            f"{f(r['saturated'])}"
+        )

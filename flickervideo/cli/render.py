@@ -1,0 +1,73 @@
+"""``flickervideo render [SCENE] [-o DIR] [--format exr,mp4,mkv] [--frames N]``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .._progress import Progress
+from ._args import add_output, add_overwrite, add_quiet, names
+
+HELP = "render a scene to EXR frames and video"
+DESCRIPTION = (
+    "Render a scene: every row of every frame integrated exactly over its own rolling-shutter "
+    "exposure. Writes DIR/frames/NNNNNN.exr, DIR/video.mp4 (and video_lossless.mkv with "
+    "--format mkv), run.json, rois.json and groundtruth.csv."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The command's options."""
+    p.add_argument(
+        "scene",
+        nargs="?",
+        default=None,
+        metavar="SCENE",
+        help="scene file (default: the packaged scenes/p2020_chart.yaml)",
+    )
+    add_output(p, None, "outputs/<scene name>")
+    p.add_argument(
+        "--format",
+        type=names,
+        default=None,
+        metavar="FMT,...",
+        help="what to write: exr, mp4, mkv (default: the scene's output.formats)",
+    )
+    p.add_argument(
+        "--frames", type=int, default=None, metavar="N", help="render only the first N frames"
+    )
+    add_overwrite(p, "a render")
+    add_quiet(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Render; print the folder and its files."""
+    from ..render import render
+    from ..scene import load_scene, with_frames
+
+    scene = load_scene(args.scene)
+    if args.frames is not None:
+        scene = with_frames(scene, args.frames)
+    out = Path(args.output) if args.output else Path("outputs") / scene.name
+    label = f"render {scene.name}"
+    with Progress(scene.camera.frames, label=label, unit="frame", enabled=not args.quiet) as bar:
+        try:
+            res = render(
+                scene,
+                out,
+                formats=args.format,
+                overwrite=args.overwrite,
+                progress=bar.update,
+                command=args.command_line,
+            )
+        except KeyboardInterrupt:
+            print(
+                f"\nflickervideo: render interrupted; nothing was written to {out} (an earlier "
+                "render there is unchanged)",
+                file=sys.stderr,
+            )
+            return 130
+    print(f"wrote {res.folder}/ ({', '.join(res.files)})")
+    return 0

@@ -1,0 +1,295 @@
+"""The measurement itself: ROI means per frame of any frames or video, then the metrics.
+
+Exports :class:`MeasureResult` and :func:`measure`. This mirrors the chart-based P2020 test
+protocol: the signal of an ROI in a frame is its mean; FMI is taken over the measured frames;
+FDI compares each frame with an "off" reference, MMP with an "on" reference
+(:func:`~flickervideo.metrics.references`: a stretch of frames, a reference patch, or the segment
+mean), and every output says which reference a number used. Frames stream: one frame is in
+memory at a time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import InputError, ParameterError
+from ..io.frame_source import FrameSource
+from ..metrics import Reference, dominant_frequency, fdi, fmi, mmp, references
+from ..metrics.roi import ROI, ROISeries, region_stats
+from ..sensor.cfa import CFA
+from .options import MeasureOptions, check_frames
+
+__all__ = ["MeasureResult", "measure"]
+
+
+@dataclass(frozen=True)
+class MeasureResult:
+    """The ROI series and the metrics per ROI (in ROI order)."""
+
+    source: dict[str, Any]
+    options: MeasureOptions
+    series: ROISeries
+    rois: list[dict[str, Any]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class _Item:
+    """One measured series: an ROI, or one CFA plane of an ROI (every h-th row, w-th column)."""
+
+    label: str
+    roi: ROI
+    plane: str | None = None
+    row: int = 0
+    col: int = 0
+    step: tuple[int, int] = (1, 1)
+
+    @property
+    def slices(self) -> tuple[slice, slice]:
+        """(rows, cols) of the region; stepped through the tile for a CFA plane."""
+        ys, xs = self.roi.slices
+        if self.plane is None:
+            return ys, xs
+        h, w = self.step
+        r0 = ys.start + (self.row - ys.start) % h
+        c0 = xs.start + (self.col - xs.start) % w
+        return slice(r0, ys.stop, h), slice(c0, xs.stop, w)
+
+
+def _items(src: FrameSource, rois: Sequence[ROI], per_plane: bool) -> list[_Item]:
+    """The series to measure: whole ROIs, or each ROI's CFA planes on a raw mosaic."""
+    if not per_plane:
+        return [_Item(r.name, r) for r in rois]
+    cfa = CFA(str(src.attributes["flickervideo.cfa"]))
+    h, w = cfa.tile.shape
+    out = []
+    blank = np.zeros((src.height, src.width))
+    for r in rois:
+        for p in cfa.planes:
+            item = _Item(f"{r.name}/{p.name}", r, p.name, p.row, p.col, (h, w))
+            if blank[item.slices].size:
+                out.append(item)
+    return out
+
+
+def _raw_channels(src: FrameSource) -> dict[str, float]:
+    """Raw exposure channels of a physical render and the DN at which each saturates."""
+    attrs = src.attributes
+    out = {}
+    for e in range(int(attrs.get("flickervideo.exposures", 0))):
+        level = attrs.get(f"flickervideo.saturation_dn.e{e}")
+        if level is not None and f"raw.e{e}" in src.channels:
+            out[f"raw.e{e}"] = float(level)
+    return out
+
+
+def _series(
+    src: FrameSource,
+    items: Sequence[_Item],
+    raw: dict[str, float],
+    progress: Callable[[], None] | None,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    """(F, n) means and maxima of the items, and (F, n, n_raw) raw-saturation flags."""
+    regions = [it.slices for it in items]
+    means, maxima, sat = [], [], []
+    for frame, extra in src.iter_channels(tuple(raw)):
+        mean, top = region_stats(frame, regions)
+        means.append(mean)
+        maxima.append(top)
+        sat.append(np.stack([region_stats(extra[c], regions)[1] >= lv for c, lv in raw.items()], -1)
+                   if raw else np.zeros((len(items), 0), bool))  # fmt: skip
+        if progress is not None:
+            progress()
+    if not means:
+        raise InputError(f"{src.path}: holds no frames")
+    return np.asarray(means), np.asarray(maxima), np.asarray(sat, dtype=bool)
+
+
+def _per_plane(src: FrameSource, per_plane: bool | None) -> bool:
+    """Whether to measure per CFA plane: by default on a raw mosaic channel of a render."""
+    mosaic = "flickervideo.cfa" in src.attributes and (
+        src.channel == "hdr" or src.channel.startswith("raw.")
+    )
+    if per_plane and not mosaic:
+        raise ParameterError(
+            f"{src.path}: per-plane measurement needs a raw mosaic channel (raw.e0, hdr, ...) "
+            f"of a physical render, not channel {src.channel!r}"
+        )
+    return mosaic if per_plane is None else per_plane
+
+
+def _references(
+    means: npt.NDArray[np.float64], items: Sequence[_Item], options: MeasureOptions
+) -> tuple[Reference | None, Reference]:
+    """X_ref,off and X_ref,on of every item (a reference patch plane by plane on a mosaic)."""
+    col = {(it.roi.name, it.plane): j for j, it in enumerate(items)}
+
+    def columns(name: str | None) -> list[int] | None:
+        return None if name is None else [col[(name, it.plane)] for it in items]
+
+    refs = references(
+        means,
+        start_frame=options.start_frame,
+        off_frames=options.reference_off_frames,
+        off_columns=columns(options.reference_off_roi),
+        off_name=options.reference_off_roi,
+        on_frames=options.reference_on_frames,
+        on_columns=columns(options.reference_on_roi),
+        on_name=options.reference_on_roi,
+    )
+    return refs.off, refs.on
+
+
+def _notes(
+    off: Reference | None,
+    on: Reference,
+    level: float | None,
+    raw: dict[str, float],
+    x: npt.NDArray[np.float64],
+    items: Sequence[_Item],
+) -> list[str]:
+    """What the reader of the numbers must know: missing references, unchecked saturation, ..."""
+    notes = []
+    if off is None:
+        notes.append(
+            "FDI not computed: no off reference (give --reference-off-frames A:B or "
+            "--reference-off-roi NAME)"
+        )
+    if on.kind == "segment_mean":
+        notes.append("MMP uses the segment mean as X_ref,on (no on reference given)")
+    if level is None and not raw:
+        notes.append(
+            "saturation not checked: no saturation level for float input (give --saturation-level)"
+        )
+    negative = [items[int(j)].label for j in np.flatnonzero(x.min(axis=0, initial=np.inf) < 0)]
+    if negative:
+        shown = ", ".join(negative[:4]) + (f" and {len(negative) - 4} more" if negative[4:] else "")
+        notes.append(
+            f"ROI means below 0 in {shown}: a linear layer with the black level removed (hdr, "
+            "R, ...) goes negative where it is dark and noisy, and FMI = (max - min) / (max + "
+            "min) then exceeds 1; raw.e0 (black level included) stays positive"
+        )
+    return notes
+
+
+def _entry(
+    it: _Item,
+    xj: npt.NDArray[np.float64],
+    off: float | None,
+    on: float,
+    options: MeasureOptions,
+    fps: float | None,
+) -> dict[str, Any]:
+    """The metrics of one measured series."""
+    r = it.roi
+    entry: dict[str, Any] = {
+        "name": it.label,
+        "roi": r.name,
+        "plane": it.plane,
+        "x": r.x,
+        "y": r.y,
+        "width": r.width,
+        "height": r.height,
+        "frames": int(xj.size),
+        "mean": float(np.mean(xj)),
+        "min": float(np.min(xj)),
+        "max": float(np.max(xj)),
+        "fmi": float(fmi(xj)),
+        "fdi": None,
+        "x_ref_off": None,
+        "mmp": None,
+        "x_ref_on": None,
+        "saturated": None,
+        "dominant_frequency_hz": None,
+    }
+    if off is not None:
+        entry["x_ref_off"] = off
+        entry["fdi"] = float(fdi(xj, x_ref_off=max(off, 0.0), threshold=options.threshold))
+    entry["x_ref_on"] = on
+    entry["mmp"] = float(mmp(xj, x_ref_on=max(on, 0.0), delta=options.delta))
+    if fps is not None and xj.size >= 4:
+        entry["dominant_frequency_hz"] = float(dominant_frequency(xj, fps=fps))
+    return entry
+
+
+def _saturation(
+    entry: dict[str, Any],
+    maxima: npt.NDArray[np.float64],
+    flags: npt.NDArray[np.bool_],
+    level: float | None,
+    raw: dict[str, float],
+) -> None:
+    """Flag a series that reaches the saturation level, and each raw exposure that does."""
+    if level is not None:
+        entry["saturated"] = bool(np.any(maxima >= level))
+    if raw:
+        entry["raw_saturated"] = {c: bool(np.any(flags[:, i])) for i, c in enumerate(raw)}
+        entry["raw_saturated_fraction"] = {
+            c: float(np.mean(flags[:, i])) for i, c in enumerate(raw)
+        }
+        if entry["saturated"] is None:
+            entry["saturated"] = any(entry["raw_saturated"].values())
+
+
+def measure(
+    src: FrameSource,
+    rois: Sequence[ROI],
+    options: MeasureOptions,
+    *,
+    progress: Callable[[], None] | None = None,
+    per_plane: bool | None = None,
+) -> MeasureResult:
+    """Read the frames, take the ROI means and compute FMI, FDI and MMP per ROI.
+
+    On a raw mosaic channel of a physical render (``raw.e0``, ``hdr``, ... with the CFA in the
+    frames' header) each ROI is measured per CFA plane (``led/R``, ``led/Gr``, ...), unless
+    ``per_plane`` is False. For every render with raw exposures, each ROI is also flagged when
+    a raw exposure saturates in it (``raw_saturated``).
+
+    Raises
+    ------
+    ParameterError
+        When the input has fewer frames than the options need (start frame, reference
+        stretches), naming the option.
+    """
+    check_frames(options, src.n_frames, str(src.path))
+    per_plane = _per_plane(src, per_plane)
+    items = _items(src, rois, per_plane)
+    raw = _raw_channels(src)
+    means, maxima, raw_sat = _series(src, items, raw, progress)
+    n = means.shape[0]
+    check_frames(options, n, str(src.path))
+    start = options.start_frame
+    x = means[start:]
+    off, on = _references(means, items, options)
+    level = options.saturation_level
+    if level is None:
+        level = raw.get(src.channel, src.saturation_level)
+    out = []
+    for j, it in enumerate(items):
+        ref_off = None if off is None else float(off.values[j])
+        entry = _entry(it, x[:, j], ref_off, float(on.values[j]), options, src.fps)
+        _saturation(entry, maxima[start:, j], raw_sat[start:, j, :], level, raw)
+        out.append(entry)
+    source = {
+        "input": str(src.path),
+        "kind": src.kind,
+        "channel": src.channel,
+        "per_plane": per_plane,
+        "frames": n,
+        "fps": src.fps,
+        "height": src.height,
+        "width": src.width,
+        "saturation_level": level,
+        "raw_saturation_dn": raw or None,
+        "x_ref_off": None if off is None else off.source,
+        "x_ref_on": on.source,
+    }
+    notes = _notes(off, on, level, raw, x, items)
+    series = ROISeries(tuple(rois), means, maxima)
+    return MeasureResult(source, replace(options, saturation_level=level), series, out, notes)

@@ -1,0 +1,141 @@
+"""How to measure: the options of ``measure``, and the ROIs and defaults an input brings.
+
+Exports :class:`MeasureOptions` and :func:`open_measurement`. A render folder brings its own
+``rois.json``, which carries its scene's measurement defaults; explicit options override them.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .._checks import check_non_negative
+from ..errors import InputError, ParameterError
+from ..io.frame_source import FrameSource
+from ..io.frames import open_frames
+from ..io.rois import read_rois
+from ..metrics.roi import ROI, check_rois
+
+__all__ = ["MeasureOptions", "check_frames", "open_measurement"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class MeasureOptions:
+    """How to measure.
+
+    Parameters
+    ----------
+    start_frame : int
+        Frames before it are not measured (they may still serve as references).
+    reference_off_frames, reference_on_frames : (A, B), optional
+        X_ref,off / X_ref,on of each ROI = its mean over frames A .. B-1.
+    reference_off_roi, reference_on_roi : str, optional
+        X_ref,off / X_ref,on = the mean of that ROI over the measured frames (a reference patch).
+    threshold, delta : float
+        FDI Weber threshold and MMP tolerance.
+    saturation_level : float, optional
+        A frame saturates an ROI when a pixel reaches it; default the code maximum of integer
+        inputs (255, 65535), none for float (EXR) input.
+    """
+
+    start_frame: int = 0
+    reference_off_frames: tuple[int, int] | None = None
+    reference_on_frames: tuple[int, int] | None = None
+    reference_off_roi: str | None = None
+    reference_on_roi: str | None = None
+    threshold: float = 0.1
+    delta: float = 0.1
+    saturation_level: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.start_frame, int) or self.start_frame < 0:
+            raise ParameterError(f"start_frame must be an integer >= 0, got {self.start_frame!r}")
+        for name in ("reference_off_frames", "reference_on_frames"):
+            v = getattr(self, name)
+            if v is not None:
+                if len(v) != 2 or not all(isinstance(i, int) for i in v) or not 0 <= v[0] < v[1]:
+                    raise ParameterError(f"{name} must be A:B with 0 <= A < B, got {v!r}")
+                object.__setattr__(self, name, (int(v[0]), int(v[1])))
+        for kind in ("off", "on"):
+            if (
+                getattr(self, f"reference_{kind}_frames") is not None
+                and getattr(self, f"reference_{kind}_roi") is not None
+            ):
+                raise ParameterError(
+                    f"give either reference_{kind}_frames or reference_{kind}_roi, not both"
+                )
+        object.__setattr__(self, "threshold", check_non_negative("threshold", self.threshold))
+        object.__setattr__(self, "delta", check_non_negative("delta", self.delta))
+        if self.saturation_level is not None:
+            lv = float(self.saturation_level)
+            if not lv > 0:
+                raise ParameterError(f"saturation_level must be > 0, got {self.saturation_level!r}")
+            object.__setattr__(self, "saturation_level", lv)
+
+
+def open_measurement(
+    input_path: str | os.PathLike[str],
+    *,
+    rois_path: str | os.PathLike[str] | None = None,
+    channel: str | None = None,
+    overrides: dict[str, Any] | None = None,
+) -> tuple[FrameSource, tuple[ROI, ...], MeasureOptions]:
+    """Open the input, find its ROIs and merge the ROI file's defaults with ``overrides``.
+
+    A render folder brings its own ``rois.json`` (with its scene's measurement defaults); any
+    other input needs ``rois_path``. Keys of ``overrides`` that are None are ignored.
+    """
+    src = open_frames(input_path, channel=channel)
+    p = Path(input_path)
+    if rois_path is None:
+        if p.is_dir() and (p / "rois.json").is_file():
+            rois_path = p / "rois.json"
+        else:
+            raise InputError(
+                f"{p}: no ROI file: pass --rois ROIS.json (a JSON list of "
+                "{name, x, y, width, height})"
+            )
+    rois, defaults = read_rois(rois_path)
+    check_rois(rois, height=src.height, width=src.width, source=str(rois_path))
+    merged = dict(defaults)
+    for k, v in (overrides or {}).items():
+        if v is not None:
+            merged[k] = v
+    # an explicit reference of one kind replaces the file's default of the other kind
+    for kind in ("off", "on"):
+        if (overrides or {}).get(f"reference_{kind}_roi") is not None:
+            merged.pop(f"reference_{kind}_frames", None)
+        if (overrides or {}).get(f"reference_{kind}_frames") is not None:
+            merged.pop(f"reference_{kind}_roi", None)
+    for k in ("reference_off_frames", "reference_on_frames"):
+        if k in merged and merged[k] is not None:
+            merged[k] = tuple(merged[k])
+    opts = MeasureOptions(**merged)
+    names = {r.name for r in rois}
+    for k in ("reference_off_roi", "reference_on_roi"):
+        v = getattr(opts, k)
+        if v is not None and v not in names:
+            raise ParameterError(
+                f"{k.replace('_', '-')} {v!r} names no ROI; ROIs: {', '.join(r.name for r in rois)}"
+            )
+    return src, rois, opts
+
+
+def check_frames(options: MeasureOptions, n: int | None, where: str) -> None:
+    """Refuse options that need more frames than the input's ``n`` (None: not known yet)."""
+    if n is None:
+        return
+    if options.start_frame >= n:
+        raise ParameterError(
+            f"{where}: start-frame {options.start_frame} needs more frames than "
+            f"the input holds ({n})"
+        )
+    for name in ("reference_off_frames", "reference_on_frames"):
+        v = getattr(options, name)
+        if v is not None and v[1] > n:
+            raise ParameterError(
+                f"{where}: {name.replace('_', '-')} {v[0]}:{v[1]} needs more "
+                f"frames than the input holds ({n})"
+            )
