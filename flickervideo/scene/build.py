@@ -17,21 +17,18 @@ from typing import Any
 
 from ..errors import FlickerVideoError, InputError, ParameterError
 from ..geometry import shape_from_dict
-from ..isp.merge import check_merge
 from ..light.base import Light
 from ..light.constant import Constant
 from ..light.registry import from_dict
 from ..metrics.roi import ROI
-from ..sensor.adc import ADC
-from ..sensor.cfa import CFA
-from ..sensor.hdr import exposure_offsets
-from ..sensor.pixel import PixelParams
+from .camera import build_camera, check_hdr_order
 from .fields import Section
-from .model import Background, Camera, LightPatch, Scene, Sensor
+from .model import Background, Camera, LightPatch, Scene
+from .physical import build_sensor, spectral_radiance
 from .rois import background_roi, inner_roi
 from .sources import SOURCE_MODELS
-from .spec import HDRSpec, LightSpec, RoiSpec, SceneFile
-from .yaml_source import Key, Where
+from .spec import LightSpec, RoiSpec, SceneFile
+from .yaml_source import Key, Where, parse_path
 
 __all__ = ["build_scene"]
 
@@ -39,21 +36,11 @@ _PHOTOMETRIC_KEYS = ("luminance_cd_m2", "radiance_w_sr_m2", "spectrum")
 _SHAPES = ("rect", "circle", "polygon")
 
 
-def _parts(param: str) -> list[Key]:
-    """``"lights[1].duty_cycle"`` as ``["lights", 1, "duty_cycle"]``."""
-    out: list[Key] = []
-    for name in param.split("."):
-        head, *indices = name.split("[")
-        out.append(head)
-        out.extend(int(i.rstrip("]")) for i in indices)
-    return out
-
-
 def _blame(where: Where, parts: list[Key], exc: FlickerVideoError) -> Exception:
     """``exc`` of the object at ``parts``, placed at its parameter's key when it names one."""
     if exc.param is None:
         return where.error(parts, str(exc))
-    return where.error(parts + _parts(exc.param), exc.detail)
+    return where.error(parts + parse_path(exc.param), exc.detail)
 
 
 def _given(section: Section, key: str) -> bool:
@@ -67,10 +54,10 @@ def build_scene(
     physical = spec.sensor is not None
     if not physical:
         _refuse_physical_keys(spec, where)
-    camera = _camera(spec, where)
-    sensor = _sensor(spec, where, base) if physical else None
+    camera = build_camera(spec, where)
+    sensor = build_sensor(spec, where, base) if physical else None
     if spec.hdr is not None:
-        _check_hdr_order(spec.hdr, where)
+        check_hdr_order(spec.hdr, where)
     background = _background(spec, where, base, camera, physical)
     lights = _lights(spec, where, base, camera, physical)
     rois = _rois(spec, where, camera, lights)
@@ -137,193 +124,6 @@ def _refuse_physical_keys(spec: SceneFile, where: Where) -> None:
                 )
 
 
-def _camera(spec: SceneFile, where: Where) -> Camera:
-    c, hdr = spec.camera, spec.hdr
-    line_time = c.line_time_us
-    if line_time is None:
-        line_time = 1e6 / (c.fps * (c.height + c.vblank_rows))
-    if hdr is not None:
-        exposures = tuple(e.exposure_ms for e in hdr.exposures)
-        if c.exposure_ms is not None and c.exposure_ms != exposures[0]:
-            raise where.error(
-                ["camera", "exposure_ms"],
-                f"{c.exposure_ms:g} ms differs from the first HDR exposure ({exposures[0]:g} "
-                "ms); the HDR exposures replace it: remove camera.exposure_ms or make them equal",
-            )
-        offsets = _hdr_offsets(hdr, exposures, where)
-    elif c.exposure_ms is None:
-        raise where.error(["camera", "exposure_ms"], "is required (or give an hdr section)")
-    else:
-        exposures, offsets = (c.exposure_ms,), (0.0,)
-    cam = Camera(
-        width=c.width,
-        height=c.height,
-        fps=c.fps,
-        frames=c.frames,
-        exposure_ms=exposures[0],
-        line_time_us=float(line_time),
-        start_ms=c.start_ms,
-        vblank_rows=c.vblank_rows,
-        exposures_ms=exposures,
-        offsets_ms=offsets,
-    )
-    try:  # the timing stage checks that each exposure and the readout fit a frame period
-        timing = cam.timing()
-    except ParameterError as exc:
-        if hdr is None:
-            raise where.error(["camera", "exposure_ms"], exc.detail) from None
-        i = _parts(exc.param or "exposures_s[0]")[1]
-        raise where.error(["hdr", "exposures", i], exc.detail, line=["hdr", "exposures"]) from None
-    try:
-        timing.check_readout(cam.height)
-    except ParameterError as exc:
-        raise where.error(["camera", "line_time_us"], exc.detail) from None
-    return cam
-
-
-def _hdr_offsets(hdr: HDRSpec, exposures: tuple[float, ...], where: Where) -> tuple[float, ...]:
-    """The start of each HDR exposure in the row's time, ms; refused where it cannot be."""
-    n, given = len(exposures), hdr.offsets_ms
-    parts: list[Key] = ["hdr", "offsets_ms"] if given is not None else ["hdr", "timing"]
-    if hdr.timing == "explicit" and given is None:
-        raise where.error(
-            ["hdr", "offsets_ms"],
-            f"timing 'explicit' needs offsets_ms: the start of each exposure in the row's time, "
-            f"ms, one per exposure ({n})",
-            line=parts,
-        )
-    if hdr.timing == "explicit" and given is not None and len(given) != n:
-        raise where.error(
-            ["hdr", "offsets_ms"], f"must hold one offset per exposure ({n}), got {len(given)}"
-        )
-    if hdr.timing != "explicit" and given is not None:
-        raise where.error(
-            ["hdr", "offsets_ms"], f"applies to timing 'explicit' only, not {hdr.timing!r}"
-        )
-    try:
-        offs = exposure_offsets(
-            [e / 1000.0 for e in exposures],
-            timing=hdr.timing,
-            gap_s=hdr.gap_us * 1e-6,
-            offsets_s=None if given is None else [o / 1000.0 for o in given],
-        )
-    except ParameterError as exc:
-        raise where.error(["hdr"], str(exc)) from None
-    return tuple(1000.0 * o for o in offs)
-
-
-def _check_hdr_order(hdr: HDRSpec, where: Where) -> None:
-    """The merge is chained from the most to the least exposed (exposure x sensitivity)."""
-    sizes = [e.exposure_ms * e.sensitivity for e in hdr.exposures]
-    for i in range(1, len(sizes)):
-        if sizes[i] > sizes[i - 1]:
-            raise where.error(
-                ["hdr", "exposures", i],
-                f"exposure x sensitivity {sizes[i]:g} ms exceeds the previous exposure's "
-                f"{sizes[i - 1]:g} ms: list the exposures longest first",
-            )
-    try:
-        check_merge(hdr.merge.start, hdr.merge.end)
-    except ParameterError as exc:
-        raise where.error(["hdr", "merge"], str(exc)) from None
-
-
-def _sensor(spec: SceneFile, where: Where, base: Path) -> Sensor:
-    from ..spectral import filter_transmittance, quantum_efficiency  # heavy: colour-science
-
-    s = spec.sensor
-    assert s is not None
-
-    def at(*keys: Key) -> list[Key]:
-        return ["sensor", *keys]
-
-    try:
-        cfa = CFA(s.cfa)
-    except ParameterError as exc:
-        raise where.error(at("cfa"), str(exc)) from None
-    try:
-        qe = quantum_efficiency(s.qe, base=base)
-    except (ParameterError, InputError) as exc:
-        raise where.error(at("qe"), str(exc)) from None
-    curves = s.filters.curves()
-    for kind in curves:
-        if kind not in cfa.kinds:
-            raise where.error(
-                at("filters", kind),
-                f"the CFA {cfa.pattern} has no {kind} sites (its kinds: {', '.join(cfa.kinds)})",
-            )
-    filters = {}
-    for kind in cfa.kinds:
-        try:
-            filters[kind] = filter_transmittance(kind, curve=curves.get(kind), base=base)
-        except (ParameterError, InputError) as exc:
-            raise where.error(at("filters", kind), str(exc)) from None
-    a = s.adc
-    try:
-        knees = None if a.companding is None else tuple(tuple(k) for k in a.companding)
-        adc = ADC(a.bits, a.gain_e_per_dn, black_level_dn=a.black_level_dn, companding=knees)  # type: ignore[arg-type]
-    except ParameterError as exc:
-        raise where.error(at("adc"), str(exc)) from None
-    # the declaration has checked every value; a pixel the chain still refuses is blamed on the
-    # exposure's own full well if it has one, else on the sensor section
-    hdr = spec.hdr
-    own_wells = [None] if hdr is None else [e.full_well_e for e in hdr.exposures]
-    pixels = []
-    for i, own in enumerate(own_wells):
-        try:
-            pixels.append(
-                PixelParams(
-                    own or s.full_well_e,
-                    read_noise_e=s.read_noise_e,
-                    dark_current_e_per_s=s.dark_current_e_per_s,
-                    temperature_c=s.temperature_c,
-                    dark_doubling_c=s.dark_doubling_c,
-                    prnu=s.prnu,
-                    dsnu_e=s.dsnu_e,
-                    row_noise_e=s.row_noise_e,
-                    noise=s.noise,
-                    adc=adc,
-                )
-            )
-        except ParameterError as exc:
-            parts: list[Key] = ["sensor"] if own is None else ["hdr", "exposures", i, "full_well_e"]
-            raise where.error(parts, str(exc)) from None
-    return Sensor(
-        cfa=cfa,
-        pixel_pitch_um=s.pixel_pitch_um,
-        qe=qe,
-        filters=filters,
-        pixels=tuple(pixels),
-        seed=spec.seed if s.seed is None else s.seed,
-    )
-
-
-def _spd(entry: Any, parts: list[Key], where: Where, base: Path, needed: bool) -> Any:
-    """The entry's spectral radiance at level 1, W/(sr m^2 nm), on the common grid."""
-    from ..spectral import normalise, spectrum  # heavy: colour-science
-
-    lum, rad = entry.luminance_cd_m2, entry.radiance_w_sr_m2
-    if lum is not None and rad is not None:
-        raise where.error(parts, "give luminance_cd_m2 or radiance_w_sr_m2, not both", line=parts)
-    if lum is None and rad is None:
-        if not needed:
-            return None
-        raise where.error(
-            parts,
-            "needs luminance_cd_m2 (or radiance_w_sr_m2): the scene has a sensor section, so its "
-            "light needs physical units",
-            line=parts,
-        )
-    try:
-        return normalise(
-            spectrum(entry.spectrum or "D65", base=base),
-            luminance_cd_m2=lum,
-            radiance_w_sr_m2=rad,
-        )
-    except (ParameterError, InputError) as exc:
-        raise where.error([*parts, "spectrum"], str(exc)) from None
-
-
 def _light(source: Any, parts: list[Key], where: Where, base: Path) -> Light:
     """A light model from its validated source declaration; its errors name their key."""
     try:
@@ -355,7 +155,7 @@ def _background(
     spd = None
     if physical:
         lit = level > 0 and source.maximum() > 0
-        spd = _spd(b, ["background"], where, base, needed=lit)
+        spd = spectral_radiance(b, ["background"], where, base, needed=lit)
     return Background(
         level=float(level),
         source=source,
@@ -409,7 +209,7 @@ def _lights(
                 line=parts,
             )
         source = _light(e.source, [*parts, "source"], where, base)
-        spd = _spd(e, parts, where, base, needed=True) if physical else None
+        spd = spectral_radiance(e, parts, where, base, needed=True) if physical else None
         out.append(LightPatch(name=e.name, shape=shape, source=source, roi=e.roi, spd=spd))
     return tuple(out)
 

@@ -17,7 +17,7 @@ import yaml
 
 from ..errors import InputError, SceneError
 
-__all__ = ["Where", "format_path", "read_yaml"]
+__all__ = ["Where", "format_path", "parse_path", "read_yaml"]
 
 Key = str | int
 
@@ -63,6 +63,16 @@ def format_path(parts: Iterable[Key]) -> str:
     out = ""
     for p in parts:
         out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
+def parse_path(param: str) -> list[Key]:
+    """``"lights[1].duty_cycle"`` as ``["lights", 1, "duty_cycle"]``."""
+    out: list[Key] = []
+    for name in param.split("."):
+        head, *indices = name.split("[")
+        out.append(head)
+        out.extend(int(i.rstrip("]")) for i in indices)
     return out
 
 

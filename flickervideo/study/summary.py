@@ -129,10 +129,100 @@ class _Summary:
 
         return lines
 
-    def trends(self) -> list[str]:
-        """The paper's trends, counted, with the exceptions named."""
+    def _checks(self, series: str) -> list[tuple[str, list[tuple[bool, str]]]]:
+        """The paper's trends for the finite video (``series`` "") or phase-averaged values."""
         case_periods = self.case_periods
         F, D, E, row = self.F, self.D, self.E, self.row
+        checks: list[tuple[str, list[tuple[bool, str]]]] = []
+        if len(E) >= 2:
+            e_lo, e_hi = E[0], E[-1]
+            checks.append(
+                (
+                    f"FMI higher at {e_lo:g} ms than at {e_hi:g} ms",
+                    [
+                        (
+                            row(f, d, e_lo)["fmi" + series] > row(f, d, e_hi)["fmi" + series],
+                            case_periods(f, d, e_lo),
+                        )
+                        for d in D
+                        for f in F
+                    ],
+                )
+            )
+            checks.append(
+                (
+                    f"FDI at {e_hi:g} ms at least as high as at {e_lo:g} ms",
+                    [
+                        (
+                            row(f, d, e_hi)["fdi" + series] >= row(f, d, e_lo)["fdi" + series],
+                            case_periods(f, d, e_hi),
+                        )
+                        for d in D
+                        for f in F
+                    ],
+                )
+            )
+        if len(F) >= 2:
+            checks.append(
+                (
+                    f"FMI higher at the lowest frequency ({F[0]:g} Hz) than at the highest "
+                    f"({F[-1]:g} Hz)",
+                    [
+                        (
+                            row(F[0], d, e)["fmi" + series] > row(F[-1], d, e)["fmi" + series],
+                            case_periods(F[0], d, e),
+                        )
+                        for e in E
+                        for d in D
+                    ],
+                )
+            )
+            checks.append(
+                (
+                    f"FDI at the lowest frequency ({F[0]:g} Hz) at most that at the highest "
+                    f"({F[-1]:g} Hz)",
+                    [
+                        (
+                            row(F[0], d, e)["fdi" + series] <= row(F[-1], d, e)["fdi" + series],
+                            case_periods(F[0], d, e),
+                        )
+                        for e in E
+                        for d in D
+                    ],
+                )
+            )
+        if 0.5 in D and len(D) >= 2:
+            checks.append(
+                (
+                    "FMI highest at 50 % duty",
+                    [
+                        (
+                            _argmax_duty(row, D, f, e, "fmi" + series) == 0.5,
+                            case_periods(f, 0.5, e),
+                        )
+                        for e in E
+                        for f in F
+                    ],
+                )
+            )
+        if len(D) >= 2:
+            checks.append(
+                (
+                    f"FDI at {100 * D[0]:g} % duty at most that at {100 * D[-1]:g} %",
+                    [
+                        (
+                            row(f, D[0], e)["fdi" + series] <= row(f, D[-1], e)["fdi" + series],
+                            case_periods(f, D[0], e),
+                        )
+                        for e in E
+                        for f in F
+                    ],
+                )
+            )
+        return checks
+
+    def trends(self) -> list[str]:
+        """The paper's trends, counted, with the exceptions named."""
         lines: list[str] = []
         add = lines.append
         add("## The paper's trends, checked\n")
@@ -142,92 +232,7 @@ class _Summary:
         )
 
         for label, series in (("finite video", ""), ("phase-averaged", "_phase_avg")):
-            checks: list[tuple[str, list[tuple[bool, str]]]] = []
-            if len(E) >= 2:
-                e_lo, e_hi = E[0], E[-1]
-                checks.append(
-                    (
-                        f"FMI higher at {e_lo:g} ms than at {e_hi:g} ms",
-                        [
-                            (
-                                row(f, d, e_lo)["fmi" + series] > row(f, d, e_hi)["fmi" + series],
-                                case_periods(f, d, e_lo),
-                            )
-                            for d in D
-                            for f in F
-                        ],
-                    )
-                )
-                checks.append(
-                    (
-                        f"FDI at {e_hi:g} ms at least as high as at {e_lo:g} ms",
-                        [
-                            (
-                                row(f, d, e_hi)["fdi" + series] >= row(f, d, e_lo)["fdi" + series],
-                                case_periods(f, d, e_hi),
-                            )
-                            for d in D
-                            for f in F
-                        ],
-                    )
-                )
-            if len(F) >= 2:
-                checks.append(
-                    (
-                        f"FMI higher at the lowest frequency ({F[0]:g} Hz) than at the highest "
-                        f"({F[-1]:g} Hz)",
-                        [
-                            (
-                                row(F[0], d, e)["fmi" + series] > row(F[-1], d, e)["fmi" + series],
-                                case_periods(F[0], d, e),
-                            )
-                            for e in E
-                            for d in D
-                        ],
-                    )
-                )
-                checks.append(
-                    (
-                        f"FDI at the lowest frequency ({F[0]:g} Hz) at most that at the highest "
-                        f"({F[-1]:g} Hz)",
-                        [
-                            (
-                                row(F[0], d, e)["fdi" + series] <= row(F[-1], d, e)["fdi" + series],
-                                case_periods(F[0], d, e),
-                            )
-                            for e in E
-                            for d in D
-                        ],
-                    )
-                )
-            if 0.5 in D and len(D) >= 2:
-                checks.append(
-                    (
-                        "FMI highest at 50 % duty",
-                        [
-                            (
-                                _argmax_duty(row, D, f, e, "fmi" + series) == 0.5,
-                                case_periods(f, 0.5, e),
-                            )
-                            for e in E
-                            for f in F
-                        ],
-                    )
-                )
-            if len(D) >= 2:
-                checks.append(
-                    (
-                        f"FDI at {100 * D[0]:g} % duty at most that at {100 * D[-1]:g} %",
-                        [
-                            (
-                                row(f, D[0], e)["fdi" + series] <= row(f, D[-1], e)["fdi" + series],
-                                case_periods(f, D[0], e),
-                            )
-                            for e in E
-                            for f in F
-                        ],
-                    )
-                )
+            checks = self._checks(series)
             add(f"**{label.capitalize()}**\n")
             for text, results in checks:
                 ok = [r for r, _ in results]
@@ -252,9 +257,50 @@ class _Summary:
 
         return lines
 
+    def _paper_figures(self) -> list[str]:
+        """MMP against the paper's Figs. 11 and 12, when the grid is the paper's."""
+        case = self.case
+        F, D, E, row = self.F, self.D, self.E, self.row
+        lines: list[str] = []
+        add = lines.append
+        if set(F) == {70.0, 89.0, 241.0, 415.0} and set(D) == {0.1, 0.5, 0.9} and 5.0 in E:
+            m = {d: [row(f, d, 5.0)["mmp_on_level"] for f in F] for d in D}
+            p10 = all(v == 0 for v in m[0.1])
+            p50 = m[0.5][-1] == 0 and m[0.5][0] >= m[0.5][-1]
+            p90 = m[0.9][-1] > m[0.9][0]
+            add(
+                "The paper's Fig. 11 (5 ms): 'MMP is zero for all frequencies with 10 % duty cycle "
+                "[here: "
+                + ("yes" if p10 else "no")
+                + "], trends to zero for 50 % [here: "
+                + ("yes" if p50 else "no")
+                + "], but increases at higher frequencies for 90 % [here: "
+                + ("yes" if p90 else "no")
+                + "]'. With the on-level reference this study reproduces "
+                + ("that pattern." if p10 and p50 and p90 else "only part of that pattern.")
+            )
+            if 11.0 in E:
+                n_on = sum(row(f, d, 11.0)["mmp_on_level"] == 1.0 for f in F for d in D)
+                n_dc = sum(row(f, d, 11.0)["mmp_dc_equivalent"] == 1.0 for f in F for d in D)
+                miss = [
+                    case(f, d, 11.0)
+                    for d in D
+                    for f in F
+                    if row(f, d, 11.0)["mmp_dc_equivalent"] != 1.0
+                ]
+                add(
+                    f"The paper's Fig. 12 (11 ms) has MMP = 1.0 for every configuration. The "
+                    f"on-level reference gives 1.0 in {n_on} of {len(F) * len(D)} here (only at 90 "
+                    "% "
+                    f"duty), the DC-equivalent reference in {n_dc} of {len(F) * len(D)}"
+                    + (f" (not at {', '.join(miss)})" if miss else "")
+                    + ": the paper's 11 ms result matches a mean-based reference, not the on-level "
+                    "definition its Discussion describes.\n"
+                )
+        return lines
+
     def mmp(self) -> list[str]:
         """The MMP reference problem and its fix."""
-        case = self.case
         study = self.study
         cfg, F, D, E, row = self.cfg, self.F, self.D, self.E, self.row
         lines: list[str] = []
@@ -294,40 +340,7 @@ class _Summary:
             "lights that are on for nearly all of the exposure (high duty cycle) and says nothing "
             "about flicker mitigation.\n"
         )
-        if set(F) == {70.0, 89.0, 241.0, 415.0} and set(D) == {0.1, 0.5, 0.9} and 5.0 in E:
-            m = {d: [row(f, d, 5.0)["mmp_on_level"] for f in F] for d in D}
-            p10 = all(v == 0 for v in m[0.1])
-            p50 = m[0.5][-1] == 0 and m[0.5][0] >= m[0.5][-1]
-            p90 = m[0.9][-1] > m[0.9][0]
-            add(
-                "The paper's Fig. 11 (5 ms): 'MMP is zero for all frequencies with 10 % duty cycle "
-                "[here: "
-                + ("yes" if p10 else "no")
-                + "], trends to zero for 50 % [here: "
-                + ("yes" if p50 else "no")
-                + "], but increases at higher frequencies for 90 % [here: "
-                + ("yes" if p90 else "no")
-                + "]'. With the on-level reference this study reproduces "
-                + ("that pattern." if p10 and p50 and p90 else "only part of that pattern.")
-            )
-            if 11.0 in E:
-                n_on = sum(row(f, d, 11.0)["mmp_on_level"] == 1.0 for f in F for d in D)
-                n_dc = sum(row(f, d, 11.0)["mmp_dc_equivalent"] == 1.0 for f in F for d in D)
-                miss = [
-                    case(f, d, 11.0)
-                    for d in D
-                    for f in F
-                    if row(f, d, 11.0)["mmp_dc_equivalent"] != 1.0
-                ]
-                add(
-                    f"The paper's Fig. 12 (11 ms) has MMP = 1.0 for every configuration. The "
-                    f"on-level reference gives 1.0 in {n_on} of {len(F) * len(D)} here (only at 90 "
-                    "% "
-                    f"duty), the DC-equivalent reference in {n_dc} of {len(F) * len(D)}"
-                    + (f" (not at {', '.join(miss)})" if miss else "")
-                    + ": the paper's 11 ms result matches a mean-based reference, not the on-level "
-                    "definition its Discussion describes.\n"
-                )
+        lines += self._paper_figures()
         for e in E:
             dc = [row(f, d, e)["mmp_dc_equivalent"] for f in F for d in D]
             sm = [row(f, d, e)["mmp_segment_mean"] for f in F for d in D]
