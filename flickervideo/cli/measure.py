@@ -11,6 +11,8 @@ from typing import Any
 from .._progress import Progress
 from ._args import add_output, add_overwrite, add_quiet, frame_range
 
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+
 HELP = "measure FMI, FDI and MMP on ROIs of frames or a video"
 DESCRIPTION = (
     "Measure the P2020 flicker metrics on ROIs: of a render folder (its EXR frames and "

@@ -7,6 +7,8 @@ from pathlib import Path
 
 from ._args import names
 
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+
 HELP = "draw a scene's timing diagram (PNG)"
 DESCRIPTION = (
     "Draw each light's waveform over the first frames with the exposure windows of a selection "

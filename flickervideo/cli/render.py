@@ -9,6 +9,8 @@ from pathlib import Path
 from .._progress import Progress
 from ._args import add_output, add_overwrite, add_quiet, names
 
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+
 HELP = "render a scene to EXR frames and video"
 DESCRIPTION = (
     "Render a scene: every row of every frame integrated exactly over its own rolling-shutter "

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+
 HELP = "print the scene file's JSON Schema"
 DESCRIPTION = "Print the JSON Schema (draft 2020-12) of scene files, for editors and checkers."
 

@@ -13,6 +13,8 @@ from typing import Any
 from .._progress import Progress
 from ._args import add_output, add_overwrite, add_quiet, floats
 
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+
 HELP = "reproduce a study (the seed paper's validation study)"
 DESCRIPTION = "Reproduce a study: p2020, the seed paper's validation study."
 

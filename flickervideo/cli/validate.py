@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+
 HELP = "check a scene file"
 DESCRIPTION = "Check a scene file; print a summary, or the first error with its line and key path."
 

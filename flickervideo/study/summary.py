@@ -162,6 +162,14 @@ class _Summary:
                     ],
                 )
             )
+        checks += self._frequency_and_duty_checks(series)
+        return checks
+
+    def _frequency_and_duty_checks(self, series: str) -> list[tuple[str, list[tuple[bool, str]]]]:
+        """The trends over frequency and duty cycle (see :meth:`_checks`)."""
+        case_periods = self.case_periods
+        F, D, E, row = self.F, self.D, self.E, self.row
+        checks: list[tuple[str, list[tuple[bool, str]]]] = []
         if len(F) >= 2:
             checks.append(
                 (
