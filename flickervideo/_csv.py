@@ -20,7 +20,12 @@ _WORDS = {1: "one", 2: "two", 3: "three", 4: "four"}
 
 
 def read_number_rows(
-    path: str | os.PathLike[str], *, what: str, columns: tuple[str, ...], extra: bool = False
+    path: str | os.PathLike[str],
+    *,
+    what: str,
+    columns: tuple[str, ...],
+    extra: bool = False,
+    increasing: str | None = None,
 ) -> list[tuple[int, tuple[float, ...]]]:
     """Read the numeric rows of a CSV file.
 
@@ -34,6 +39,8 @@ def read_number_rows(
         The names of the columns read, in order (``("time_s", "level")``).
     extra : bool
         Allow (and ignore) more cells than ``columns`` in a row.
+    increasing : str, optional
+        The first column must increase strictly; the name it has in messages.
 
     Returns
     -------
@@ -46,7 +53,8 @@ def read_number_rows(
         When the file cannot be read or is not UTF-8 text.
     ParameterError
         ``"{path}, line {n}: ..."`` for a row with too few (or, unless ``extra``, too many)
-        cells, a cell that is not a number or a value that is not finite.
+        cells, a cell that is not a number, a value that is not finite, or a first column that
+        does not increase.
     """
     name = os.fspath(path)
     try:
@@ -80,6 +88,11 @@ def read_number_rows(
         values = tuple(float(c) for c in cells[: len(columns)])
         if not all(math.isfinite(v) for v in values):
             raise ParameterError(f"{name}, line {lineno}: values must be finite")
+        if increasing and out and values[0] <= out[-1][1][0]:
+            raise ParameterError(
+                f"{name}, line {lineno}: {increasing} must be strictly increasing, got "
+                f"{values[0]!r} after {out[-1][1][0]!r}"
+            )
         out.append((lineno, values))
     return out
 

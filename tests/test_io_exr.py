@@ -31,7 +31,8 @@ import OpenEXR
 import pytest
 
 from flickervideo.errors import InputError, ParameterError
-from flickervideo.io import EXR_COMPRESSIONS, read_exr, write_exr
+from flickervideo.io import read_exr, write_exr
+from flickervideo.io.formats import EXR_COMPRESSIONS
 
 
 def _frame(seed: int = 0, shape: tuple[int, int] = (6, 9)) -> np.ndarray:

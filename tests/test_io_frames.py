@@ -26,7 +26,8 @@ import numpy as np
 import pytest
 
 from flickervideo.errors import InputError, ParameterError
-from flickervideo.io import FRAME_KINDS, VideoWriter, open_frames, read_video, write_exr
+from flickervideo.io import VideoWriter, open_frames, read_video, write_exr
+from flickervideo.io.formats import FRAME_KINDS
 
 H, W = 12, 16
 

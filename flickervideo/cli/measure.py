@@ -20,18 +20,6 @@ DESCRIPTION = (
     "AVI, ...). The ROI signal of a frame is its mean."
 )
 
-#: The options that override the measurement defaults (MeasureOptions' fields).
-_OVERRIDES = (
-    "start_frame",
-    "reference_off_frames",
-    "reference_on_frames",
-    "reference_off_roi",
-    "reference_on_roi",
-    "threshold",
-    "delta",
-    "saturation_level",
-)
-
 
 def _defaults() -> dict[str, Any]:
     from ..measure import MeasureOptions
@@ -98,9 +86,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Measure; print the table (or JSON) and the folder written."""
+    from ..io.rois import ROI_DEFAULT_KEYS
     from ..measure import measure, open_measurement, write_measure_report
 
-    overrides = {k: getattr(args, k) for k in _OVERRIDES}
+    # the options that override what the ROI file (a render's) says, and the saturation level
+    overrides = {k: getattr(args, k) for k in (*ROI_DEFAULT_KEYS, "saturation_level")}
     src, rois, opts = open_measurement(
         args.input, rois_path=args.rois, channel=args.channel, overrides=overrides
     )

@@ -1,15 +1,6 @@
+from . import formats
 from .atomic import atomic_path, temporary_name
 from .exr import read_exr, write_exr
-from .formats import (
-    EXR_COMPRESSIONS,
-    FORMATS,
-    FRAME_KINDS,
-    READ_FORMATS,
-    SEQUENCE_EXTENSIONS,
-    VIDEO_CODECS,
-    VIDEO_EXTENSIONS,
-    X264_PRESETS,
-)
 from .frame_source import FrameSource
 from .frames import open_frames
 from .image import read_image_linear
@@ -20,19 +11,12 @@ from .video_reader import VideoInfo, VideoReader, read_video
 from .video_writer import VideoWriter, frame_rate
 
 __all__ = [
-    "EXR_COMPRESSIONS",
-    "FORMATS",
-    "FRAME_KINDS",
-    "READ_FORMATS",
-    "SEQUENCE_EXTENSIONS",
-    "VIDEO_CODECS",
-    "VIDEO_EXTENSIONS",
-    "X264_PRESETS",
     "FrameSource",
     "VideoInfo",
     "VideoReader",
     "VideoWriter",
     "atomic_path",
+    "formats",
     "frame_rate",
     "open_frames",
     "output_folder",

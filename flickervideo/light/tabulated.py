@@ -176,13 +176,8 @@ def read_samples(path: str | os.PathLike[str]) -> tuple[tuple[float, ...], tuple
     times: list[float] = []
     levels: list[float] = []
     for lineno, (tv, lv) in read_number_rows(
-        name, what="waveform", columns=("time_s", "level"), extra=True
+        name, what="waveform", columns=("time_s", "level"), extra=True, increasing="time"
     ):
-        if times and tv <= times[-1]:
-            raise ParameterError(
-                f"{name}, line {lineno}: time must be strictly increasing, got {show(tv)} "
-                f"after {times[-1]!r}"
-            )
         if lv < 0:
             raise ParameterError(f"{name}, line {lineno}: level must be >= 0, got {show(lv)}")
         times.append(tv)

@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from ..errors import InputError, ParameterError
 from ..io.frame_source import FrameSource
-from ..metrics import Reference, dominant_frequency, fdi, fmi, mmp, references
+from ..metrics import Reference, dominant_frequency, fdi, fmi, measured_references, mmp
 from ..metrics.roi import ROI, ROISeries, region_stats
 from ..sensor.cfa import CFA
 from .options import MeasureOptions, check_frames
@@ -128,20 +128,7 @@ def _references(
 ) -> tuple[Reference | None, Reference]:
     """X_ref,off and X_ref,on of every item (a reference patch plane by plane on a mosaic)."""
     col = {(it.roi.name, it.plane): j for j, it in enumerate(items)}
-
-    def columns(name: str | None) -> list[int] | None:
-        return None if name is None else [col[(name, it.plane)] for it in items]
-
-    refs = references(
-        means,
-        start_frame=options.start_frame,
-        off_frames=options.reference_off_frames,
-        off_columns=columns(options.reference_off_roi),
-        off_name=options.reference_off_roi,
-        on_frames=options.reference_on_frames,
-        on_columns=columns(options.reference_on_roi),
-        on_name=options.reference_on_roi,
-    )
+    refs = measured_references(means, options, lambda name: [col[(name, it.plane)] for it in items])
     return refs.off, refs.on
 
 

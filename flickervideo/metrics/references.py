@@ -22,7 +22,7 @@ Signal units here are the paper's arbitrary unit: level x milliseconds.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,6 +38,7 @@ __all__ = [
     "Reference",
     "References",
     "dc_equivalent",
+    "measured_references",
     "off_level",
     "on_level",
     "references",
@@ -242,6 +243,35 @@ def references(
         )
     model = {} if light is None else _model_references(light, exposure_ms, scale, ceiling, n)
     return References(off, on, model)
+
+
+def measured_references(
+    series: npt.ArrayLike, settings: Any, columns: Callable[[str], Sequence[int]]
+) -> References:
+    """:func:`references` with the settings of a measurement.
+
+    Parameters
+    ----------
+    series : (F, n) array_like
+        Every frame of each series.
+    settings : object
+        With ``start_frame``, ``reference_off_frames``, ``reference_off_roi``,
+        ``reference_on_frames`` and ``reference_on_roi`` (a scene's ``measure`` section, or
+        ``measure``'s options).
+    columns : callable
+        ``columns(roi)``: for each series, the column of that reference ROI's series.
+    """
+    off_roi, on_roi = settings.reference_off_roi, settings.reference_on_roi
+    return references(
+        series,
+        start_frame=settings.start_frame,
+        off_frames=settings.reference_off_frames,
+        off_columns=None if off_roi is None else columns(off_roi),
+        off_name=off_roi,
+        on_frames=settings.reference_on_frames,
+        on_columns=None if on_roi is None else columns(on_roi),
+        on_name=on_roi,
+    )
 
 
 def _model_references(

@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 from ..io.provenance import provenance, write_json
 from ..io.writers import WRITERS, FramePlanes, WritePlan, Writer
-from ..metrics import fdi, fmi, mmp, references
+from ..metrics import fdi, fmi, measured_references, mmp
 from .plan import RenderPlan
 from .truth import RoiTruth
 
@@ -157,17 +157,7 @@ class ManifestWriter(Writer):
         names = self.truth.names
         series = self.series[:, :, 0]
 
-        def columns(roi: str | None) -> list[int] | None:
-            return None if roi is None else [names.index(roi)] * len(names)
-
-        refs = references(
-            series,
-            start_frame=m.start_frame,
-            off_frames=m.reference_off_frames,
-            off_columns=columns(m.reference_off_roi),
-            on_frames=m.reference_on_frames,
-            on_columns=columns(m.reference_on_roi),
-        )
+        refs = measured_references(series, m, lambda roi: [names.index(roi)] * len(names))
         off, on = refs.off, refs.on
         x = series[m.start_frame :]
         on_kind = "segment_mean" if on.kind == "segment_mean" else "reference"

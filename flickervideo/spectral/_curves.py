@@ -59,15 +59,13 @@ def read_csv_curve(
     lo, hi = RANGE_NM
     wl: list[float] = []
     val: list[float] = []
-    for lineno, (x, y) in read_number_rows(name, what=what, columns=("wavelength_nm", what)):
+    rows = read_number_rows(
+        name, what=what, columns=("wavelength_nm", what), increasing="wavelength_nm"
+    )
+    for lineno, (x, y) in rows:
         if not lo <= x <= hi:
             raise ParameterError(
                 f"{name}, line {lineno}: wavelength_nm must be in [{lo:g}, {hi:g}], got {show(x)}"
-            )
-        if wl and x <= wl[-1]:
-            raise ParameterError(
-                f"{name}, line {lineno}: wavelength_nm must be strictly increasing, got "
-                f"{show(x)} after {show(wl[-1])}"
             )
         if y < 0:
             raise ParameterError(f"{name}, line {lineno}: {what} must be >= 0, got {show(y)}")

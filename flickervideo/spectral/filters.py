@@ -147,10 +147,8 @@ def quantum_efficiency(
     spec : str or mapping
         ``"silicon"`` (the default curve of the module docstring: 0.65 at 575 nm, Gaussian with
         sigma 140 nm) or ``{"csv": path}`` (two columns wavelength_nm, QE in [0, 1]).
-    base : path-like
-        Folder that a relative CSV path is taken from.
-    wavelengths_nm : (M,) array_like, nm, optional
-        Where to evaluate the curve. Default: the grid, M = N.
+    base, wavelengths_nm
+        As :func:`filter_transmittance`.
 
     Returns
     -------

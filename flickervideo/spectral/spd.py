@@ -189,17 +189,9 @@ def luminance_per_unit(spd: npt.ArrayLike) -> float:
 
 
 def radiance_per_unit(spd: npt.ArrayLike) -> float:
-    """Integrated radiance of a spectral radiance: integral(spd) dlambda over the grid.
+    """Integrated radiance of a spectral radiance, W/(sr m^2): integral(spd) dlambda.
 
-    Parameters
-    ----------
-    spd : (N,) array_like, W/(sr m^2 nm)
-        Spectral radiance on :data:`~flickervideo.spectral.WAVELENGTHS_NM`, finite, >= 0.
-
-    Returns
-    -------
-    float, W/(sr m^2)
-        The radiance over 380-780 nm.
+    ``spd`` as :func:`luminance_per_unit`; the integral runs over the grid (380-780 nm).
     """
     return float(integrate(_check_spd(spd)))
 
@@ -239,21 +231,14 @@ def normalise(
             f"luminance_cd_m2={show(luminance_cd_m2)}, radiance_w_sr_m2={show(radiance_w_sr_m2)}"
         )
     if luminance_cd_m2 is not None:
-        target = check_positive("luminance_cd_m2", luminance_cd_m2)
-        have = luminance_per_unit(arr)
-        if have <= 0:
-            raise ParameterError(
-                f"luminance_cd_m2={show(luminance_cd_m2)} cannot be reached: the spectrum has "
-                "zero luminance on 380-780 nm (no visible power, e.g. an infrared-only curve)"
-            )
+        name, value, have = "luminance_cd_m2", luminance_cd_m2, luminance_per_unit(arr)
+        why = "zero luminance on 380-780 nm (no visible power, e.g. an infrared-only curve)"
     else:
-        target = check_positive("radiance_w_sr_m2", radiance_w_sr_m2)
-        have = radiance_per_unit(arr)
-        if have <= 0:
-            raise ParameterError(
-                f"radiance_w_sr_m2={show(radiance_w_sr_m2)} cannot be reached: the spectrum "
-                "has zero radiance on 380-780 nm"
-            )
+        name, value, have = "radiance_w_sr_m2", radiance_w_sr_m2, radiance_per_unit(arr)
+        why = "zero radiance on 380-780 nm"
+    target = check_positive(name, value)
+    if have <= 0:
+        raise ParameterError(f"{name}={show(value)} cannot be reached: the spectrum has {why}")
     return arr * (target / have)
 
 

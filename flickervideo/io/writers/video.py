@@ -15,10 +15,8 @@ class _VideoFileWriter(Writer):
 
     codec: ClassVar[str]
     pix_fmt: ClassVar[str]
+    plane: ClassVar[str]  # the FramePlanes field the video shows
     _video: VideoWriter | None = None
-
-    def _frame(self, planes: FramePlanes) -> Any:
-        raise NotImplementedError
 
     def open(self, plan: WritePlan) -> None:
         options: dict[str, Any] = {}
@@ -35,7 +33,7 @@ class _VideoFileWriter(Writer):
 
     def write(self, k: int, planes: FramePlanes) -> None:
         assert self._video is not None
-        self._video.write(self._frame(planes))
+        self._video.write(getattr(planes, self.plane))
 
     def close(self) -> None:
         if self._video is not None:
@@ -57,11 +55,7 @@ class Mp4Writer(_VideoFileWriter):
     format = "mp4"
     output = "video.mp4"
     record_key = "video.mp4"
-    codec = "h264"
-    pix_fmt = "yuv420p"
-
-    def _frame(self, planes: FramePlanes) -> Any:
-        return planes.display
+    codec, pix_fmt, plane = "h264", "yuv420p", "display"
 
 
 @register
@@ -71,8 +65,4 @@ class MkvWriter(_VideoFileWriter):
     format = "mkv"
     output = "video_lossless.mkv"
     record_key = "video_lossless.mkv"
-    codec = "ffv1"
-    pix_fmt = "gray16le"
-
-    def _frame(self, planes: FramePlanes) -> Any:
-        return planes.lossless
+    codec, pix_fmt, plane = "ffv1", "gray16le", "lossless"
