@@ -230,6 +230,7 @@ def normalise(
             "give exactly one of luminance_cd_m2 or radiance_w_sr_m2, got "
             f"luminance_cd_m2={show(luminance_cd_m2)}, radiance_w_sr_m2={show(radiance_w_sr_m2)}"
         )
+    value: float | None
     if luminance_cd_m2 is not None:
         name, value, have = "luminance_cd_m2", luminance_cd_m2, luminance_per_unit(arr)
         why = "zero luminance on 380-780 nm (no visible power, e.g. an infrared-only curve)"

@@ -112,24 +112,26 @@ class P2020Config:
     full_well_au: float = math.inf
 
     def __post_init__(self) -> None:
-        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
-        set_("frequencies_hz", _tuple("frequencies_hz", self.frequencies_hz, check_positive))
-        set_(
-            "duty_cycles",
-            _tuple("duty_cycles", self.duty_cycles, lambda n, v: check_interval(n, v, 0, 1)),
-        )
-        set_("exposures_ms", _tuple("exposures_ms", self.exposures_ms, check_positive))
+        def unit_interval(name: str, value: Any) -> float:
+            return check_interval(name, value, 0, 1)
+
+        checks: dict[str, Callable[[str, Any], Any]] = {
+            "frequencies_hz": lambda n, v: _tuple(n, v, check_positive),
+            "duty_cycles": lambda n, v: _tuple(n, v, unit_interval),
+            "exposures_ms": lambda n, v: _tuple(n, v, check_positive),
+            "hlc": check_non_negative,
+            "fps": check_positive,
+            "start_ms": check_finite,
+            "threshold": check_non_negative,
+            "delta": check_non_negative,
+            "sensitivity": check_positive,
+            "full_well_au": check_full_well,
+        }
+        for name, check in checks.items():
+            object.__setattr__(self, name, check(name, getattr(self, name)))
         validate_choice("edge", self.edge, EDGES)
-        set_("hlc", check_non_negative("hlc", self.hlc))
-        set_("fps", check_positive("fps", self.fps))
         if not isinstance(self.frames, int) or isinstance(self.frames, bool) or self.frames < 2:
             raise ParameterError(f"frames must be an integer >= 2, got {show(self.frames)}")
-        set_("start_ms", check_finite("start_ms", self.start_ms))
-        set_("threshold", check_non_negative("threshold", self.threshold))
-        set_("delta", check_non_negative("delta", self.delta))
-        set_("sensitivity", check_positive("sensitivity", self.sensitivity))
-        fw = check_full_well("full_well_au", self.full_well_au)
-        set_("full_well_au", fw)
         # every light and every exposure must be valid before the run starts
         for f in self.frequencies_hz:
             for d in self.duty_cycles:
