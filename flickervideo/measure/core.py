@@ -19,7 +19,14 @@ import numpy.typing as npt
 
 from ..errors import InputError, ParameterError
 from ..io.frame_source import FrameSource
-from ..metrics import Reference, dominant_frequency, fdi, fmi, measured_references, mmp
+from ..metrics import (
+    Metric,
+    MetricContext,
+    Reference,
+    evaluate_metrics,
+    get_metric,
+    measured_references,
+)
 from ..metrics.roi import ROI, ROISeries, region_stats
 from ..sensor.cfa import CFA
 from .options import MeasureOptions, check_frames
@@ -164,17 +171,10 @@ def _notes(
     return notes
 
 
-def _entry(
-    it: _Item,
-    xj: npt.NDArray[np.float64],
-    off: float | None,
-    on: float,
-    options: MeasureOptions,
-    fps: float | None,
-) -> dict[str, Any]:
-    """The metrics of one measured series."""
+def _entry(it: _Item, xj: npt.NDArray[np.float64]) -> dict[str, Any]:
+    """What one measured series is, and its statistics (the metrics are added by ``measure``)."""
     r = it.roi
-    entry: dict[str, Any] = {
+    return {
         "name": it.label,
         "roi": r.name,
         "plane": it.plane,
@@ -186,7 +186,7 @@ def _entry(
         "mean": float(np.mean(xj)),
         "min": float(np.min(xj)),
         "max": float(np.max(xj)),
-        "fmi": float(fmi(xj)),
+        "fmi": None,
         "fdi": None,
         "x_ref_off": None,
         "mmp": None,
@@ -194,14 +194,52 @@ def _entry(
         "saturated": None,
         "dominant_frequency_hz": None,
     }
+
+
+def _metric_values(
+    x: npt.NDArray[np.float64],
+    off: Reference | None,
+    on: Reference,
+    options: MeasureOptions,
+    fps: float | None,
+    extra: Sequence[Metric],
+) -> dict[str, npt.NDArray[np.float64]]:
+    """The metrics of every series, from the registry.
+
+    FMI, FDI, MMP (with the measurement's one on-reference), the dominant frequency (with a
+    frame rate and at least 4 frames), and the extra metrics.
+    """
+    ctx = MetricContext(
+        x_ref_off=None if off is None else off.values,
+        x_ref_on={on.kind: on.values},
+        fps=fps,
+        threshold=options.threshold,
+        delta=options.delta,
+        saturation_level=options.saturation_level,
+    )
+    names = ["fmi", "fdi", "mmp"] + (["dominant_frequency"] if fps and x.shape[0] >= 4 else [])
+    return evaluate_metrics([get_metric(n) for n in names] + list(extra), x, ctx)
+
+
+def _fill(
+    entry: dict[str, Any],
+    j: int,
+    values: dict[str, npt.NDArray[np.float64]],
+    off: Reference | None,
+    on: Reference,
+) -> None:
+    """The metrics of series j into its entry (FDI only with an off reference)."""
+    entry["fmi"] = float(values.pop("fmi")[j])
+    fdi_values = values.pop("fdi")
     if off is not None:
-        entry["x_ref_off"] = off
-        entry["fdi"] = float(fdi(xj, x_ref_off=max(off, 0.0), threshold=options.threshold))
-    entry["x_ref_on"] = on
-    entry["mmp"] = float(mmp(xj, x_ref_on=max(on, 0.0), delta=options.delta))
-    if fps is not None and xj.size >= 4:
-        entry["dominant_frequency_hz"] = float(dominant_frequency(xj, fps=fps))
-    return entry
+        entry["x_ref_off"] = float(off.values[j])
+        entry["fdi"] = float(fdi_values[j])
+    entry["x_ref_on"] = float(on.values[j])
+    entry["mmp"] = float(values.pop(f"mmp_{on.kind}")[j])
+    if "dominant_frequency" in values:
+        entry["dominant_frequency_hz"] = float(values.pop("dominant_frequency")[j])
+    for key, v in values.items():  # the extra metrics, by output name
+        entry[key] = v[j].item()
 
 
 def _saturation(
@@ -230,13 +268,15 @@ def measure(
     *,
     progress: Callable[[], None] | None = None,
     per_plane: bool | None = None,
+    metrics: Sequence[str] = (),
 ) -> MeasureResult:
     """Read the frames, take the ROI means and compute FMI, FDI and MMP per ROI.
 
     On a raw mosaic channel of a physical render (``raw.e0``, ``hdr``, ... with the CFA in the
     frames' header) each ROI is measured per CFA plane (``led/R``, ``led/Gr``, ...), unless
     ``per_plane`` is False. For every render with raw exposures, each ROI is also flagged when
-    a raw exposure saturates in it (``raw_saturated``).
+    a raw exposure saturates in it (``raw_saturated``). ``metrics`` names further metrics of the
+    registry (or ``MODULE:FUNCTION`` plug-ins), added to each ROI's entry by output name.
 
     Raises
     ------
@@ -245,6 +285,7 @@ def measure(
         stretches), naming the option.
     """
     check_frames(options, src.n_frames, str(src.path))
+    extra = [get_metric(m) for m in metrics]  # an unknown metric fails before any frame is read
     per_plane = _per_plane(src, per_plane)
     items = _items(src, rois, per_plane)
     raw = _raw_channels(src)
@@ -257,10 +298,11 @@ def measure(
     level = options.saturation_level
     if level is None:
         level = raw.get(src.channel, src.saturation_level)
+    values = _metric_values(x, off, on, options, src.fps, extra)
     out = []
     for j, it in enumerate(items):
-        ref_off = None if off is None else float(off.values[j])
-        entry = _entry(it, x[:, j], ref_off, float(on.values[j]), options, src.fps)
+        entry = _entry(it, x[:, j])
+        _fill(entry, j, dict(values), off, on)
         _saturation(entry, maxima[start:, j], raw_sat[start:, j, :], level, raw)
         out.append(entry)
     source = {

@@ -4,10 +4,13 @@
 - references for MMP side by side (:data:`MMP_REFERENCES`: on level, DC equivalent, segment
   mean), the off reference and a saturation flag;
 - :func:`phase_averaged`: each metric's value over uniformly distributed exposure phase;
+- the registry of metrics (:mod:`~flickervideo.metrics.registry`): the built-ins and users'
+  plug-ins, called as ``fn(x, ctx)``; :func:`get_metric`, :func:`evaluate_metrics`;
 - :func:`percent_flicker`, :func:`flicker_index`, :func:`apparent_frequency`,
   :func:`dominant_frequency`.
 """
 
+from . import builtin as _builtin  # noqa: F401 - registers the built-in metrics
 from .light_side import apparent_frequency, dominant_frequency, flicker_index, percent_flicker
 from .p2020 import fdi, fmi, mmp
 from .phase_average import PhaseAveraged, PhaseSignal, phase_averaged
@@ -24,9 +27,25 @@ from .references import (
     segment_mean,
     x_ref_on,
 )
+from .registry import (
+    ENTRY_POINT_GROUP,
+    METRICS,
+    Metric,
+    MetricContext,
+    MetricError,
+    evaluate_metrics,
+    get_metric,
+    metric_names,
+    register_metric,
+)
 
 __all__ = [
+    "ENTRY_POINT_GROUP",
+    "METRICS",
     "MMP_REFERENCES",
+    "Metric",
+    "MetricContext",
+    "MetricError",
     "PhaseAveraged",
     "PhaseSignal",
     "Reference",
@@ -34,16 +53,20 @@ __all__ = [
     "apparent_frequency",
     "dc_equivalent",
     "dominant_frequency",
+    "evaluate_metrics",
     "fdi",
     "flicker_index",
     "fmi",
+    "get_metric",
     "measured_references",
+    "metric_names",
     "mmp",
     "off_level",
     "on_level",
     "percent_flicker",
     "phase_averaged",
     "references",
+    "register_metric",
     "saturated",
     "segment_mean",
     "x_ref_on",

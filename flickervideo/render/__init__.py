@@ -23,6 +23,7 @@ from ..errors import ParameterError
 from ..io.formats import FORMATS
 from ..io.outdir import output_folder
 from ..io.writers import WRITERS, FramePlanes, OrderedWriter, WritePlan, Writer
+from ..metrics import get_metric
 from ..scene.model import Scene
 from .compose import compose, row_integrals
 from .frames import BLOCK_FRAMES, iter_frames
@@ -78,6 +79,7 @@ def render(
     overwrite: bool = False,
     progress: Callable[[], None] | None = None,
     command: list[str] | None = None,
+    metrics: Sequence[str] = (),
 ) -> RenderResult:
     """Render a scene into a folder that appears whole or not at all.
 
@@ -95,6 +97,9 @@ def render(
         Called once per frame written.
     command : list of str, optional
         The command line recorded in ``run.json``.
+    metrics : sequence of str
+        Metrics of the registry (or ``MODULE:FUNCTION`` plug-ins) computed on the exact ROI
+        series beside FMI, FDI and MMP, in ``run.json``'s ground truth.
 
     Returns
     -------
@@ -103,10 +108,11 @@ def render(
         the first exposure (all exposures are in ``groundtruth.csv``).
     """
     fmts = _resolve_formats(scene, formats)
+    extra = [get_metric(m) for m in metrics]
     plan = plan_render(scene)
     plan.imaging.check_formats(fmts)
     truth = RoiTruth.of(plan)
-    manifest = ManifestWriter(plan, truth, fmts, command)
+    manifest = ManifestWriter(plan, truth, fmts, command, extra)
     ordered = [f for f in WRITERS if f in fmts]  # the registry's order: exr, mp4, mkv
     writers: list[Writer] = [WRITERS[f]() for f in ordered] + [manifest]
     target = Path(out_dir)

@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 from ..io.provenance import provenance, write_json
 from ..io.writers import WRITERS, FramePlanes, WritePlan, Writer
-from ..metrics import fdi, fmi, measured_references, mmp
+from ..metrics import Metric, MetricContext, evaluate_metrics, get_metric, measured_references
 from .plan import RenderPlan
 from .truth import RoiTruth
 
@@ -39,6 +39,8 @@ class ManifestWriter(Writer):
         The formats written.
     command : list of str, optional
         The command line recorded.
+    metrics : sequence of Metric
+        Metrics of the ground truth beside FMI, FDI and MMP.
     """
 
     format = "manifest"
@@ -51,8 +53,10 @@ class ManifestWriter(Writer):
         truth: RoiTruth,
         formats: Sequence[str],
         command: list[str] | None = None,
+        metrics: Sequence[Metric] = (),
     ) -> None:
         self.plan = plan
+        self.metrics = tuple(metrics)
         self.truth = truth
         self.formats = tuple(formats)
         self.command = command
@@ -132,43 +136,57 @@ class ManifestWriter(Writer):
 
     def _truth_entries(self) -> list[dict[str, Any]]:
         scene = self.plan.scene
-        m = scene.measure
-        start = m.start_frame
-        names = self.truth.names
+        start = scene.measure.start_frame
         out = []
-        for j, name in enumerate(names):
+        for j, name in enumerate(self.truth.names):
             t = self.truth.entries[name]
-            entry: dict[str, Any] = {
-                "name": name,
-                "light": t["main_source"],
-                "light_share": t["main_source_share"],
-                "fundamental_hz": t["fundamental_hz"],
-                "apparent_frequency_hz": t["apparent_frequency_hz"],
-                **self.plan.imaging.truth_stats(t["mean_au"], self.series[start:, j, :]),
-                "fmi": float(fmi(self.series[start:, j, 0])),
-            }
-            out.append(entry)
-        self._add_reference_metrics(out)
+            out.append(
+                {
+                    "name": name,
+                    "light": t["main_source"],
+                    "light_share": t["main_source_share"],
+                    "fundamental_hz": t["fundamental_hz"],
+                    "apparent_frequency_hz": t["apparent_frequency_hz"],
+                    **self.plan.imaging.truth_stats(t["mean_au"], self.series[start:, j, :]),
+                }
+            )
+        self._add_metrics(out)
         return out
 
-    def _add_reference_metrics(self, entries: list[dict[str, Any]]) -> None:
-        """FDI and MMP of the exact series with the scene's measure defaults, where defined."""
+    def _add_metrics(self, entries: list[dict[str, Any]]) -> None:
+        """The metrics of the exact series, from the registry, with the scene's measure defaults.
+
+        FMI always; FDI with an off reference; MMP with the on reference (or the segment mean);
+        and the render's extra metrics by output name.
+        """
         m = self.plan.scene.measure
         names = self.truth.names
         series = self.series[:, :, 0]
-
         refs = measured_references(series, m, lambda roi: [names.index(roi)] * len(names))
         off, on = refs.off, refs.on
         x = series[m.start_frame :]
+        ctx = MetricContext(
+            x_ref_off=None if off is None else off.values,
+            x_ref_on={on.kind: on.values},
+            fps=self.plan.scene.camera.fps,
+            exposure_ms=self.plan.scene.camera.exposure_ms,
+            threshold=m.threshold,
+            delta=m.delta,
+        )
+        builtin = [get_metric(n) for n in ("fmi", "fdi", "mmp")]
+        values = evaluate_metrics(builtin + list(self.metrics), x, ctx)
         on_kind = "segment_mean" if on.kind == "segment_mean" else "reference"
         for j, e in enumerate(entries):
+            e["fmi"] = float(values["fmi"][j])
             if off is not None:
-                ref = float(off.values[j])
-                e["x_ref_off"] = ref
-                e["fdi"] = float(fdi(x[:, j], x_ref_off=ref, threshold=m.threshold))
+                e["x_ref_off"] = float(off.values[j])
+                e["fdi"] = float(values["fdi"][j])
             e["x_ref_on"] = float(on.values[j])
             e["x_ref_on_kind"] = on_kind
-            e["mmp"] = float(mmp(x[:, j], x_ref_on=float(on.values[j]), delta=m.delta))
+            e["mmp"] = float(values[f"mmp_{on.kind}"][j])
+            for key, v in values.items():
+                if key not in ("fmi", "fdi", f"mmp_{on.kind}"):
+                    e[key] = v[j].item()
 
     def _write_series(self, path: Any) -> None:
         names, series = self.truth.names, self.series
