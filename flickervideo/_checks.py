@@ -5,24 +5,39 @@
 and what is allowed, and with the parameter's name as its ``param``. :func:`validate_choice` is
 the single registry check for choices by name (edge shapes, rectification, dimming modes, MMP
 references, ...) and :func:`one_of` its message, for checks that accept more than names.
+
+The ``check_*_array`` functions apply the same rules to every element of an array parameter (a
+batch of models) and return a float64 array; their messages add the first offending element's
+index, ``duty_cycle must be in (0, 1), got 1.2 at index 3`` (an index tuple for an array of more
+than one dimension, no index for an array of one element). :func:`refuse_elements` raises such a
+message for a rule that involves several parameters.
 """
 
 from __future__ import annotations
 
+import difflib
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .errors import ParameterError
 
 __all__ = [
+    "at_index",
     "check_finite",
+    "check_finite_array",
     "check_interval",
+    "check_interval_array",
     "check_non_negative",
+    "check_non_negative_array",
     "check_positive",
+    "check_positive_array",
+    "nearest",
     "one_of",
+    "refuse_elements",
     "validate_choice",
 ]
 
@@ -95,6 +110,137 @@ def check_interval(
     return out
 
 
+# -- the same rules, element by element, for array parameters ----------------------------------
+def at_index(shape: tuple[int, ...], flat: int) -> str:
+    """`` at index i`` (or `` at index (i, j)``) of element ``flat`` of an array of ``shape``.
+
+    Empty for an array of at most one element, whose message reads as the scalar's.
+    """
+    if math.prod(shape) <= 1:
+        return ""
+    if len(shape) == 1:
+        return f" at index {flat}"
+    return f" at index {tuple(int(i) for i in np.unravel_index(flat, shape))}"
+
+
+def refuse_elements(
+    name: str,
+    bad: npt.ArrayLike,
+    values: npt.ArrayLike,
+    detail: str | Callable[[int], str],
+    *,
+    tail: str = "",
+) -> None:
+    """Raise ``"{name} {detail}, got {value}{at index}{tail}"`` at the first True of ``bad``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter at fault.
+    bad : array_like of bool
+        Where the rule is broken.
+    values : array_like
+        The parameter's values, broadcastable to the shape of ``bad``; the message shows the
+        offending one.
+    detail : str or callable
+        What is allowed (``"must be >= 0"``), or a function of the flat index that says it.
+    tail : str
+        Text after the value (``"; use edge 'linear'"``).
+    """
+    bad = np.asarray(bad)
+    if not bad.any():
+        return
+    i = int(np.argmax(bad.reshape(-1)))
+    shown = np.broadcast_to(np.asarray(values), bad.shape).reshape(-1)[i]
+    what = detail(i) if callable(detail) else detail
+    raise ParameterError.of(name, f"{what}, got {show(shown)}{at_index(bad.shape, i)}{tail}")
+
+
+def _as_float_array(name: str, value: Any) -> tuple[npt.NDArray[np.float64], npt.NDArray[Any]]:
+    """``value`` as a new float64 array, and as given (for messages); refuse non-numbers."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):  # ragged nested lists
+        raise ParameterError.of(
+            name, f"must be a number or an array of numbers, got {show(value)}"
+        ) from None
+    if raw.dtype.kind in "iuf" and not (isinstance(value, (list, tuple)) and _has_bool(value)):
+        return raw.astype(np.float64), raw
+    if raw.dtype.kind in "iuf":  # numbers, with True or False among them: show those as given
+        raw = np.asarray(value, dtype=object)
+    out = np.empty(raw.shape)
+    flat = raw.reshape(-1)
+    for i in range(flat.size):  # bool, complex, text or objects: element by element
+        v = flat[i]
+        at = at_index(raw.shape, i)
+        if raw.dtype.kind in "bc" or isinstance(v, (bool, np.bool_, complex, np.complexfloating)):
+            raise ParameterError.of(name, f"must be a number, got {show(v)}{at}")
+        try:
+            out.flat[i] = float(v)
+        except (TypeError, ValueError):
+            raise ParameterError.of(name, f"must be a number, got {show(v)}{at}") from None
+        except OverflowError:  # an integer beyond float64's range
+            raise ParameterError.of(name, f"must be a finite number, got {show(v)}{at}") from None
+    return out, raw
+
+
+def _has_bool(values: list[Any] | tuple[Any, ...]) -> bool:
+    """Whether a (nested) list holds True or False, which numpy would take as 1 and 0."""
+    return any(
+        isinstance(v, (bool, np.bool_)) or (isinstance(v, (list, tuple)) and _has_bool(v))
+        for v in values
+    )
+
+
+def _check_array(
+    name: str, value: Any, bad: Callable[[npt.NDArray[np.float64]], Any], detail: str
+) -> npt.NDArray[np.float64]:
+    out, raw = _as_float_array(name, value)
+    refuse_elements(name, ~np.isfinite(out), raw, "must be a finite number")
+    refuse_elements(name, bad(out), raw, detail)
+    return out
+
+
+def check_finite_array(name: str, value: Any) -> npt.NDArray[np.float64]:
+    """Return ``value`` as a new float64 array (any shape); refuse NaN, inf and non-numbers."""
+    return _check_array(name, value, lambda x: np.zeros(x.shape, bool), "")
+
+
+def check_positive_array(name: str, value: Any) -> npt.NDArray[np.float64]:
+    """Return ``value`` as a new float64 array; every element finite and > 0."""
+    return _check_array(name, value, lambda x: x <= 0, "must be > 0")
+
+
+def check_non_negative_array(name: str, value: Any) -> npt.NDArray[np.float64]:
+    """Return ``value`` as a new float64 array; every element finite and >= 0."""
+    return _check_array(name, value, lambda x: x < 0, "must be >= 0")
+
+
+def check_interval_array(
+    name: str,
+    value: Any,
+    low: float,
+    high: float,
+    *,
+    closed_low: bool = False,
+    closed_high: bool = False,
+) -> npt.NDArray[np.float64]:
+    """Return ``value`` as a new float64 array, every element in the interval.
+
+    The rule and the message are :func:`check_interval`'s, with the index of the first element
+    outside: ``duty_cycle must be in (0, 1), got 1.2 at index 3``.
+    """
+
+    def outside(x: npt.NDArray[np.float64]) -> Any:
+        ok_low = x >= low if closed_low else x > low
+        ok_high = x <= high if closed_high else x < high
+        return ~(ok_low & ok_high)
+
+    left = "[" if closed_low else "("
+    right = "]" if closed_high else ")"
+    return _check_array(name, value, outside, f"must be in {left}{_fmt(low)}, {_fmt(high)}{right}")
+
+
 def validate_choice(name: str, value: Any, choices: Iterable[str]) -> str:
     """Return ``value`` if it is one of ``choices``; otherwise raise one registry-style message.
 
@@ -107,6 +253,12 @@ def validate_choice(name: str, value: Any, choices: Iterable[str]) -> str:
     if not isinstance(value, str) or value not in options:
         raise one_of(name, value, options)
     return value
+
+
+def nearest(value: str, options: Iterable[str], *, cutoff: float = 0.6) -> str | None:
+    """The option closest to a misspelt ``value`` (for "did you mean"), or None."""
+    hint = difflib.get_close_matches(str(value), [str(o) for o in options], n=1, cutoff=cutoff)
+    return hint[0] if hint else None
 
 
 def one_of(name: str, value: Any, choices: Iterable[Any], *, more: str = "") -> ParameterError:

@@ -8,6 +8,10 @@ sampling) and ``mean()``; see :class:`Light`.
 - :class:`Constant`, :class:`Tabulated` (a measured waveform), :class:`Sum`, :class:`Scaled`,
   :class:`Schedule` (segments in time), :class:`Blink` (on/off envelope over a carrier);
 - :func:`from_dict` builds any of them from plain data.
+
+``PWM``, ``RectifiedAC``, ``Constant`` and ``Scaled`` also take arrays for their numeric
+parameters: one object is then a batch of lights, evaluated in one set of array operations
+(:mod:`~flickervideo.light.batch`); ``Sum`` adds batches, broadcasting.
 """
 
 from .ac import DIMMINGS, RECTIFICATIONS, RectifiedAC

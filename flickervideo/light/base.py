@@ -10,7 +10,11 @@ units, t in seconds. Every model provides
 - ``mean()``, ``minimum()``, ``maximum()``: the time average and the extremes of L;
 - ``period_s``: the period, or ``None`` for a light that is not periodic;
 - ``breakpoints(t_start, t_end)``: the times where L is not smooth (for a single waveform,
-  also where it turns between rising and falling).
+  also where it turns between rising and falling);
+- ``batch_shape``: ``()`` for a single light; for a batch of lights (numeric parameters given as
+  arrays, :mod:`~flickervideo.light.batch`) the broadcast shape of the parameters. A batch's
+  ``value`` and ``integral`` broadcast the times against that shape, and ``mean``, ``minimum``,
+  ``maximum``, ``period_s`` and ``fundamental_hz`` are float64 arrays of that shape.
 
 Periodic lights are L(t) = offset + contrast * w(u), u = frac(F t - p), with w a unit waveform on
 [0, 1), F its frequency and p its phase in cycles. With W(x) = int_0^x w, n = floor(u), the
@@ -38,6 +42,7 @@ import numpy.typing as npt
 
 from .._checks import check_non_negative
 from ..errors import ParameterError
+from .batch import BLOCK, Params, not_for_batch, periodic_integral, periodic_value
 
 __all__ = ["FloatArray", "Light", "PeriodicLight", "check_lights", "combiner", "plot_times"]
 
@@ -45,9 +50,8 @@ FloatArray = npt.NDArray[np.float64]
 _F = TypeVar("_F", bound=Callable[..., Any])
 _T = TypeVar("_T", bound=type)
 
-# Elements processed per block in the periodic integral: small enough that the temporaries of
-# one block stay in the CPU cache, large enough that the per-call overhead of numpy vanishes.
-_BLOCK = 8192
+# Elements processed per block in the periodic integral (batch.BLOCK, shared with the batch path).
+_BLOCK = BLOCK
 
 
 def quiet_nonfinite(fn: _F) -> _F:
@@ -95,11 +99,14 @@ def combiner(name: str) -> Callable[[_T], _T]:
 class Light(abc.ABC):
     """A light level L(t) in the light model's units, t in seconds.
 
-    Lights add (``ambient + pwm``) and scale by non-negative numbers (``0.5 * pwm``); the results
-    are lights with the same exact ``integral``.
+    Lights add (``ambient + pwm``) and scale by non-negative numbers (``0.5 * pwm``, or an array
+    of them: a batch); the results are lights with the same exact ``integral``.
     """
 
     kind: ClassVar[str] = "light"
+    # numpy leaves ``array * light`` (and ``numpy_number * light``) to Light.__rmul__: an array
+    # of factors makes one batched Scaled, not an object array of lights
+    __array_ufunc__ = None
 
     @abc.abstractmethod
     def value(self, t: npt.ArrayLike) -> Any:
@@ -135,25 +142,36 @@ class Light(abc.ABC):
         """
 
     @abc.abstractmethod
-    def mean(self) -> float:
-        """Return the time average of L (level units)."""
+    def mean(self) -> Any:
+        """Return the time average of L (level units): a float, for a batch an array."""
 
     @abc.abstractmethod
-    def minimum(self) -> float:
-        """Return the smallest level L takes (level units)."""
+    def minimum(self) -> Any:
+        """Return the smallest level L takes (level units): a float, for a batch an array."""
 
     @abc.abstractmethod
-    def maximum(self) -> float:
-        """Return the largest level L takes (level units)."""
+    def maximum(self) -> Any:
+        """Return the largest level L takes (level units): a float, for a batch an array."""
 
     @property
-    def period_s(self) -> float | None:
-        """The period of L in seconds, or ``None`` when L is not periodic."""
+    def batch_shape(self) -> tuple[int, ...]:
+        """The shape of a batch of lights, ``()`` for a single light."""
+        return ()
+
+    @property
+    def period_s(self) -> Any:
+        """The period of L in seconds, or ``None`` when L is not periodic.
+
+        For a batch, a float64 array of ``batch_shape``, NaN where an element is not periodic.
+        """
         return None
 
     @property
-    def fundamental_hz(self) -> float | None:
-        """The fundamental frequency 1 / period in Hz, or ``None`` when L is not periodic."""
+    def fundamental_hz(self) -> Any:
+        """The fundamental frequency 1 / period in Hz, or ``None`` when L is not periodic.
+
+        For a batch, a float64 array of ``batch_shape``, NaN where an element is not periodic.
+        """
         p = self.period_s
         return None if p is None else 1.0 / p
 
@@ -162,7 +180,7 @@ class Light(abc.ABC):
 
         Between two consecutive breakpoints L is smooth; for a single waveform it is also
         monotonic there (a sum of waveforms need not be). Meant for plotting and for checks;
-        the integral never needs them.
+        the integral never needs them. A batch of varying lights raises ParameterError.
         """
         return np.empty(0)
 
@@ -183,7 +201,12 @@ class Light(abc.ABC):
         return _COMBINERS["sum"]((other, self))
 
     def __mul__(self, factor: object) -> Light:
-        if not isinstance(factor, (int, float)) or isinstance(factor, bool):
+        if isinstance(factor, np.ndarray) and factor.dtype.kind in "iuf":
+            # an array of factors is a batch; a 0-d array is one number
+            return _COMBINERS["scaled"](self, factor=factor if factor.ndim else float(factor))
+        if isinstance(factor, bool) or not isinstance(
+            factor, (int, float, np.integer, np.floating)
+        ):
             return NotImplemented
         return _COMBINERS["scaled"](self, factor=float(factor))
 
@@ -193,38 +216,81 @@ class Light(abc.ABC):
 class PeriodicLight(Light):
     """Shared machinery of L(t) = offset + contrast * w(frac(F t - p)).
 
-    Subclasses give the unit waveform ``_w(x)`` on [0, 1), its antiderivative ``_W(x)`` on [0, 1]
-    (with ``_W(0) == 0``), the breakpoints ``_unit_breaks`` (0 and 1 included, ``w`` monotonic
-    between them), the extremes ``_w_min``, ``_w_max``, and the unit frequency ``_F`` (Hz) and
-    phase ``_p`` (cycles). They call :meth:`_init_periodic` once their parameters are checked.
+    Subclasses give the unit waveform ``_w(x, q)`` on [0, 1), its antiderivative ``_W(x, q)`` on
+    [0, 1] (with ``_W(0) == 0``), the breakpoints ``_unit_breaks`` (0 and 1 included, ``w``
+    monotonic between them), the extremes ``_w_min``, ``_w_max``, and the unit frequency ``_F``
+    (Hz) and phase ``_p`` (cycles). They call :meth:`_init_periodic` once their parameters are
+    checked.
+
+    The waveform functions read their parameters from ``q``: the light itself (``q=None``) for a
+    single light, a :class:`~flickervideo.light.batch.Params` of per-element arrays for a batch,
+    which a subclass builds and hands to :meth:`_init_periodic_batch`; both share one formula.
     """
 
-    offset: float
-    contrast: float
-    _F: float
-    _p: float
-    _W1: float
-    _w_min: float
-    _w_max: float
+    # floats for a single light; for a batch, arrays (the parameters in their own shapes, the
+    # derived constants in the batch shape)
+    offset: float | FloatArray
+    contrast: float | FloatArray
+    _F: float | FloatArray
+    _p: float | FloatArray
+    _W1: float | FloatArray
+    _w_min: float | FloatArray
+    _w_max: float | FloatArray
     _unit_breaks: tuple[float, ...]
+    #: The per-element parameters of a batch of lights; None for a single light.
+    _batch: Params | None = None
 
     def _init_periodic(self, *, F: float, p: float) -> None:
         object.__setattr__(self, "_F", F)
         object.__setattr__(self, "_p", p - math.floor(p))
         object.__setattr__(self, "_W1", float(self._W(np.ones(1))[0]))
 
-    @abc.abstractmethod
-    def _w(self, x: FloatArray) -> FloatArray:
-        """Unit waveform on [0, 1)."""
+    def _init_periodic_batch(
+        self, q: Params, *, F: FloatArray, p: FloatArray, w_min: Any, w_max: Any
+    ) -> None:
+        """:meth:`_init_periodic` for a batch: the same constants, element by element.
+
+        ``q`` holds the waveform's per-element arrays; ``F`` (Hz), ``p`` (cycles) and the
+        extremes broadcast to ``q.shape``; ``offset`` and ``contrast`` are read from ``self``.
+        """
+        shape = q.shape
+        F = np.broadcast_to(F, shape)
+        p = np.broadcast_to(p - np.floor(p), shape)
+        W1 = self._W(np.ones(shape), q)
+        offset = np.broadcast_to(np.asarray(self.offset, dtype=np.float64), shape)
+        contrast = np.broadcast_to(np.asarray(self.contrast, dtype=np.float64), shape)
+        q.F, q.p, q.W1, q.offset, q.contrast = F, p, W1, offset, contrast
+        q.scale = contrast / F
+        q.has_offset = bool(np.any(offset != 0))
+        for name, v in (
+            ("_F", F),
+            ("_p", p),
+            ("_W1", W1),
+            ("_w_min", np.broadcast_to(w_min, shape)),
+            ("_w_max", np.broadcast_to(w_max, shape)),
+            ("_unit_breaks", ()),
+            ("_batch", q),
+        ):
+            object.__setattr__(self, name, v)
 
     @abc.abstractmethod
-    def _W(self, x: FloatArray) -> FloatArray:
-        """Antiderivative of the unit waveform on [0, 1], W(0) = 0."""
+    def _w(self, x: FloatArray, q: Any = None) -> FloatArray:
+        """Unit waveform on [0, 1); parameters from ``q`` (default: the light itself)."""
+
+    @abc.abstractmethod
+    def _W(self, x: FloatArray, q: Any = None) -> FloatArray:
+        """Antiderivative of the unit waveform on [0, 1], W(0) = 0; parameters from ``q``."""
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:  # noqa: D102 - documented on Light
+        return () if self._batch is None else self._batch.shape
 
     # -- the Light interface ------------------------------------------------------------------
     @quiet_nonfinite
     def value(self, t: npt.ArrayLike) -> Any:  # noqa: D102 - documented on Light
         t = as_time(t)
+        if self._batch is not None:
+            return periodic_value(t, self._batch, self._w)
         u = t * self._F - self._p
         x = u - np.floor(u)
         # u - floor(u) can round up to exactly 1.0 for tiny negative u; it is the next cycle's 0.
@@ -234,6 +300,8 @@ class PeriodicLight(Light):
 
     @quiet_nonfinite
     def integral(self, t0: npt.ArrayLike, t1: npt.ArrayLike) -> Any:  # noqa: D102
+        if self._batch is not None:
+            return periodic_integral(as_time(t0, "t0"), as_time(t1, "t1"), self._batch, self._W)
         a, b = np.broadcast_arrays(as_time(t0, "t0"), as_time(t1, "t1"))
         shape = a.shape
         a = np.ascontiguousarray(a).reshape(-1)
@@ -264,20 +332,27 @@ class PeriodicLight(Light):
             out[sl] = r
         return _scalar_or_array(out.reshape(shape))
 
-    def mean(self) -> float:  # noqa: D102
+    # For a batch, _W1, _w_min, _w_max and _F are arrays of the batch shape, so these are too.
+    def mean(self) -> Any:  # noqa: D102
         return self.offset + self.contrast * self._W1
 
-    def minimum(self) -> float:  # noqa: D102
+    def minimum(self) -> Any:  # noqa: D102
         return self.offset + self.contrast * self._w_min
 
-    def maximum(self) -> float:  # noqa: D102
+    def maximum(self) -> Any:  # noqa: D102
         return self.offset + self.contrast * self._w_max
 
     @property
-    def period_s(self) -> float:  # noqa: D102
+    def period_s(self) -> Any:  # noqa: D102
         return 1.0 / self._F
 
+    @property
+    def fundamental_hz(self) -> Any:  # noqa: D102 - F itself: 1 / (1 / F) may differ in the last bit
+        return self._F
+
     def breakpoints(self, t_start: float, t_end: float) -> FloatArray:  # noqa: D102
+        if self._batch is not None:
+            raise not_for_batch("breakpoints", self._batch.shape)
         if not t_end >= t_start:
             return np.empty(0)
         n_lo = math.floor(t_start * self._F - self._p) - 1
@@ -287,7 +362,7 @@ class PeriodicLight(Light):
         t = ((cycles[:, None] + unit[None, :] + self._p) / self._F).ravel()
         return np.unique(t[(t >= t_start) & (t <= t_end)])
 
-    def _level_params(self) -> dict[str, float]:
+    def _level_params(self) -> dict[str, Any]:
         return {"offset": self.offset, "contrast": self.contrast}
 
 

@@ -5,6 +5,11 @@ that is off, DC or flickering in successive time segments: a chart recorded firs
 flickering) and :class:`Blink` (a turn signal's ~1.5 Hz on/off envelope over a PWM carrier). Each
 integral is exact: it is a sum of the parts' exact integrals over the sub-windows where each
 part applies, so it stays exact across segment and envelope edges.
+
+Batches of lights (:mod:`~flickervideo.light.batch`): a :class:`Sum` of batches is the batch of
+the sums (the parts' batch shapes broadcast); :class:`Scaled` takes a batch of lights and an array
+of factors, broadcast. :class:`Schedule` and :class:`Blink` take single lights and numbers: they
+refuse a batch with a ParameterError.
 """
 
 from __future__ import annotations
@@ -12,13 +17,20 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from .._checks import check_finite, check_interval, check_non_negative, check_positive, show
+from .._checks import (
+    check_finite,
+    check_interval,
+    check_non_negative,
+    check_non_negative_array,
+    check_positive,
+    show,
+)
 from ..errors import ParameterError
 from .base import (
     FloatArray,
@@ -28,6 +40,19 @@ from .base import (
     check_lights,
     combiner,
     quiet_nonfinite,
+)
+from .batch import (
+    ArrayFieldsEq,
+    broadcast_against,
+    broadcast_parts,
+    common_period,
+    is_batch,
+    not_for_batch,
+    period_array,
+    plain,
+    refuse_batch_light,
+    single,
+    store,
 )
 
 __all__ = ["Blink", "Scaled", "Schedule", "Sum"]
@@ -62,10 +87,14 @@ class Sum(Light):
     Parameters
     ----------
     lights : sequence of Light
-        The parts, at least one.
+        The parts, at least one. Batches of lights among them make a batch of sums, of
+        ``batch_shape`` the broadcast of the parts' shapes; ``mean``, ``minimum`` and
+        ``maximum`` are then arrays of it, and ``period_s`` is NaN for an element whose parts
+        have no period in common.
     """
 
     lights: tuple[Light, ...]
+    _shape: tuple[int, ...] = field(init=False, default=(), repr=False, compare=False)
 
     kind = "sum"
 
@@ -77,6 +106,11 @@ class Sum(Light):
         for light in lights:  # keep sums flat: (a + b) + c has three parts
             flat.extend(light.lights if isinstance(light, Sum) else (light,))
         object.__setattr__(self, "lights", tuple(flat))
+        object.__setattr__(self, "_shape", broadcast_parts(flat, "lights"))
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:  # noqa: D102 - documented on Light
+        return self._shape
 
     @quiet_nonfinite
     def value(self, t: npt.ArrayLike) -> Any:  # noqa: D102 - documented on Light
@@ -86,25 +120,39 @@ class Sum(Light):
     @quiet_nonfinite
     def integral(self, t0: npt.ArrayLike, t1: npt.ArrayLike) -> Any:  # noqa: D102
         a, b = as_time(t0, "t0"), as_time(t1, "t1")
+        if self._shape:  # the parts' results broadcast: add without writing in place
+            out = np.asarray(self.lights[0].integral(a, b), dtype=np.float64)
+            for light in self.lights[1:]:
+                out = out + light.integral(a, b)
+            return out
         total = np.asarray(self.lights[0].integral(a, b), dtype=np.float64).copy()
         for light in self.lights[1:]:
             total += light.integral(a, b)
         return _scalar_or_array(total)
 
-    def mean(self) -> float:  # noqa: D102
-        return float(sum(x.mean() for x in self.lights))
+    def _total(self, parts: Any) -> Any:
+        # the parts' values added in order, left to right, as for a single sum
+        total = sum(parts)
+        return np.asarray(total, dtype=np.float64) if self._shape else float(total)
 
-    def minimum(self) -> float:  # noqa: D102
-        return float(sum(x.minimum() for x in self.lights))
+    def mean(self) -> Any:  # noqa: D102
+        return self._total(x.mean() for x in self.lights)
 
-    def maximum(self) -> float:  # noqa: D102
-        return float(sum(x.maximum() for x in self.lights))
+    def minimum(self) -> Any:  # noqa: D102
+        return self._total(x.minimum() for x in self.lights)
+
+    def maximum(self) -> Any:  # noqa: D102
+        return self._total(x.maximum() for x in self.lights)
 
     @property
-    def period_s(self) -> float | None:  # noqa: D102
+    def period_s(self) -> Any:  # noqa: D102
+        if self._shape:
+            return common_period(self.lights, self._shape)
         return _common_period(self.lights)
 
     def breakpoints(self, t_start: float, t_end: float) -> FloatArray:  # noqa: D102
+        if self._shape:
+            raise not_for_batch("breakpoints", self._shape)
         parts = [x.breakpoints(t_start, t_end) for x in self.lights]
         return np.unique(np.concatenate(parts)) if parts else np.empty(0)
 
@@ -113,26 +161,39 @@ class Sum(Light):
 
 
 @combiner("scaled")
-@dataclass(frozen=True)
-class Scaled(Light):
+@dataclass(frozen=True, eq=False)
+class Scaled(ArrayFieldsEq, Light):
     """A light scaled by a non-negative factor, L(t) = factor * L_light(t).
 
     Parameters
     ----------
     light : Light
-        The light to scale.
-    factor : float
-        Finite and >= 0.
+        The light to scale (a single light or a batch).
+    factor : float or array_like
+        Finite and >= 0; an array (every element checked) makes a batch, of ``batch_shape`` the
+        broadcast of its shape and the light's.
     """
 
     light: Light
-    factor: float = 1.0
+    factor: float | FloatArray = 1.0
+    _shape: tuple[int, ...] = field(init=False, default=(), repr=False, compare=False)
 
     kind = "scaled"
 
     def __post_init__(self) -> None:
         check_lights([self.light], "light")
-        object.__setattr__(self, "factor", check_non_negative("factor", self.factor))
+        if not is_batch(self.factor):
+            object.__setattr__(self, "factor", check_non_negative("factor", self.factor))
+            object.__setattr__(self, "_shape", self.light.batch_shape)
+            return
+        factor = check_non_negative_array("factor", self.factor)
+        shape = broadcast_against("factor", factor.shape, self.light.batch_shape, "the light")
+        store(self, {"factor": factor})
+        object.__setattr__(self, "_shape", shape)
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:  # noqa: D102 - documented on Light
+        return self._shape
 
     @quiet_nonfinite
     def value(self, t: npt.ArrayLike) -> Any:  # noqa: D102
@@ -142,24 +203,28 @@ class Scaled(Light):
     def integral(self, t0: npt.ArrayLike, t1: npt.ArrayLike) -> Any:  # noqa: D102
         return self.factor * self.light.integral(t0, t1)
 
-    def mean(self) -> float:  # noqa: D102
+    # for a batch, the products broadcast to the batch shape
+    def mean(self) -> Any:  # noqa: D102
         return self.factor * self.light.mean()
 
-    def minimum(self) -> float:  # noqa: D102
+    def minimum(self) -> Any:  # noqa: D102
         return self.factor * self.light.minimum()
 
-    def maximum(self) -> float:  # noqa: D102
+    def maximum(self) -> Any:  # noqa: D102
         return self.factor * self.light.maximum()
 
     @property
-    def period_s(self) -> float | None:  # noqa: D102
+    def period_s(self) -> Any:  # noqa: D102
+        if self._shape:
+            return period_array(self.light.period_s, self._shape)
         return self.light.period_s
 
     def breakpoints(self, t_start: float, t_end: float) -> FloatArray:  # noqa: D102
+        # the factor does not move the breakpoints; a batch of lights refuses
         return self.light.breakpoints(t_start, t_end)
 
     def to_dict(self) -> dict[str, Any]:  # noqa: D102
-        return {"kind": self.kind, "light": self.light.to_dict(), "factor": self.factor}
+        return {"kind": self.kind, "light": self.light.to_dict(), "factor": plain(self.factor)}
 
 
 @dataclass(frozen=True)
@@ -177,7 +242,7 @@ class Schedule(Light):
     Parameters
     ----------
     lights : sequence of Light
-        One light per segment, at least one.
+        One light per segment, at least one; single lights (a batch is refused).
     change_times_s : sequence of float, s
         The times at which the light switches to the next segment, strictly increasing, finite,
         one fewer than ``lights``.
@@ -192,6 +257,8 @@ class Schedule(Light):
         lights = check_lights(self.lights, "lights")
         if not lights:
             raise ParameterError("lights must hold at least one light, got none")
+        for i, light in enumerate(lights):
+            refuse_batch_light(f"lights[{i}]", light, "a schedule")
         times = tuple(
             check_finite(f"change_times_s[{i}]", v) for i, v in enumerate(self.change_times_s)
         )
@@ -279,13 +346,16 @@ class Blink(Light):
     Parameters
     ----------
     carrier : Light
-        The light seen while the envelope is on (often a PWM lamp).
+        The light seen while the envelope is on (often a PWM lamp); a single light (a batch is
+        refused).
     frequency_hz : float
         Envelope frequency in Hz (turn signals: 1 to 2 Hz), > 0.
     duty_cycle : float
         Fraction of the envelope period that the light is on, in (0, 1).
     phase_deg : float
         Delay of the envelope in degrees of its period.
+
+    The numbers are single values: arrays are refused with a ParameterError.
     """
 
     carrier: Light
@@ -297,6 +367,9 @@ class Blink(Light):
 
     def __post_init__(self) -> None:
         check_lights([self.carrier], "carrier")
+        refuse_batch_light("carrier", self.carrier, "a blink envelope")
+        for name in ("frequency_hz", "duty_cycle", "phase_deg"):
+            single(name, getattr(self, name), "a blink envelope")
         object.__setattr__(self, "frequency_hz", check_positive("frequency_hz", self.frequency_hz))
         object.__setattr__(
             self, "duty_cycle", check_interval("duty_cycle", self.duty_cycle, 0.0, 1.0)

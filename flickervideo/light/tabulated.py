@@ -20,6 +20,7 @@ from .._checks import check_finite, check_positive, show
 from .._csv import read_number_rows
 from ..errors import ParameterError
 from .base import FloatArray, PeriodicLight, check_level
+from .batch import single
 
 __all__ = ["Tabulated", "read_samples"]
 
@@ -45,6 +46,9 @@ class Tabulated(PeriodicLight):
         L = offset + contrast * w; both >= 0. Defaults 0 and 1 reproduce the samples.
     phase_deg : float
         Delay in degrees of the cycle; at 0 the first sample falls on t = 0.
+
+    A tabulated light is a single light: arrays for the numbers after ``level`` (a batch) are
+    refused with a ParameterError.
     """
 
     time_s: tuple[float, ...]
@@ -63,6 +67,8 @@ class Tabulated(PeriodicLight):
     _C: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        for name in ("cycle_s", "frequency_hz", "offset", "contrast", "phase_deg"):
+            single(name, getattr(self, name), "a tabulated light")
         t = _vector("time_s", self.time_s)
         y = _vector("level", self.level)
         if t.size != y.size:
@@ -130,10 +136,10 @@ class Tabulated(PeriodicLight):
         return cls(time_s=times, level=levels, **kwargs)
 
     # -- unit waveform --------------------------------------------------------------------------
-    def _w(self, x: FloatArray) -> FloatArray:
+    def _w(self, x: FloatArray, q: Any = None) -> FloatArray:  # never a batch: q is unused
         return np.interp(x, self._x, self._y)
 
-    def _W(self, x: FloatArray) -> FloatArray:
+    def _W(self, x: FloatArray, q: Any = None) -> FloatArray:
         k = np.searchsorted(self._x, x, side="right") - 1
         np.clip(k, 0, self._x.size - 2, out=k)
         dx = x - self._x[k]
