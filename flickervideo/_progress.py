@@ -45,13 +45,16 @@ class Progress:
         self.enabled = enabled
         self.stream = sys.stderr if stream is None else stream
         self.done = 0
+        self._earlier = 0  # done before this run (a resumed sweep's parts): not in the rate
         self._t0 = time.perf_counter()
         self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self._next_report = 0
 
-    def update(self, n: int = 1) -> None:
-        """Record ``n`` more items done."""
+    def update(self, n: int = 1, *, earlier: bool = False) -> None:
+        """Record ``n`` more items done (``earlier``: done by an earlier run, not now)."""
         self.done += n
+        if earlier:
+            self._earlier += n
         if not self.enabled:
             return
         if self._tty:
@@ -71,7 +74,7 @@ class Progress:
 
     def _draw(self, prefix: str) -> None:
         elapsed = max(time.perf_counter() - self._t0, 1e-9)
-        rate = self.done / elapsed
+        rate = (self.done - self._earlier) / elapsed
         frac = self.done / self.total if self.total else 1.0
         width = 24
         filled = round(width * frac)

@@ -20,7 +20,31 @@ import numpy.typing as npt
 from ._checks import check_finite, check_non_negative, check_positive, show
 from .errors import ParameterError
 
-__all__ = ["ExposureTiming"]
+__all__ = ["ExposureTiming", "window_start"]
+
+
+def window_start(
+    frame: npt.ArrayLike,
+    row: npt.ArrayLike,
+    *,
+    fps: npt.ArrayLike,
+    offset_s: npt.ArrayLike,
+    line_time_s: npt.ArrayLike,
+    start_s: npt.ArrayLike,
+) -> npt.NDArray[np.float64]:
+    """Start of the exposure window of each (frame, row, exposure), elementwise, s.
+
+    ``(row * line_time + offset) + (start + frame / fps)``: the sub-frame terms first, the
+    large frame start last, which keeps them exact in float64. Every argument broadcasts
+    (numpy rules), so one formula serves one camera (:meth:`ExposureTiming.windows`) and a
+    batch of cameras (the sweep). The window ends ``exposure`` later.
+    """
+    f = np.asarray(frame, dtype=np.float64)
+    r = np.asarray(row, dtype=np.float64)
+    line, offset, start = (
+        np.asarray(v, dtype=np.float64) for v in (line_time_s, offset_s, start_s)
+    )
+    return (r * line + offset) + (start + f / np.asarray(fps, dtype=np.float64))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -138,9 +162,13 @@ class ExposureTiming:
         r = _indices("rows", rows)
         offsets = np.asarray(self.offsets_s)
         exposures = np.asarray(self.exposures_s)
-        # Adding the large frame start last keeps the sub-frame terms exact in float64.
-        t0 = (r[None, :, None] * self.line_time_s + offsets[None, None, :]) + (
-            self.start_s + k[:, None, None] / self.fps
+        t0 = window_start(
+            k[:, None, None],
+            r[None, :, None],
+            fps=self.fps,
+            offset_s=offsets[None, None, :],
+            line_time_s=self.line_time_s,
+            start_s=self.start_s,
         )
         t1 = t0 + exposures[None, None, :]
         return t0, t1

@@ -226,8 +226,8 @@ def test_every_public_module_has_all():
         names = {
             t.id
             for node in tree.body
-            if isinstance(node, ast.Assign)
-            for t in node.targets
+            if isinstance(node, ast.Assign | ast.AnnAssign)
+            for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
             if isinstance(t, ast.Name)
         }
         lazy = "attach_stub" in path.read_text(encoding="utf-8")

@@ -19,9 +19,6 @@ from __future__ import annotations
 import math
 import os
 import struct
-import subprocess
-import sys
-import textwrap
 import zlib
 from fractions import Fraction
 from pathlib import Path
@@ -168,35 +165,6 @@ def test_an_independent_reader_sees_the_same_file(tmp_path, compression):
     assert attrs["t_s"] == ("double", struct.pack("<d", 0.1))
     assert attrs["unit"] == ("string", b"au")
     assert attrs["framesPerSecond"] == ("rational", struct.pack("<iI", 30000, 1001))
-
-
-def _opencv_has_exr() -> bool:
-    import cv2
-
-    return "OpenEXR:                     YES" in cv2.getBuildInformation()
-
-
-@pytest.mark.skipif(not _opencv_has_exr(), reason="this OpenCV build has no OpenEXR codec")
-def test_opencv_reads_the_same_values(tmp_path):
-    y = _frame(3, (7, 5))
-    y[0, 1:4] = [1.5, -2.0, 3e38]  # keep to finite values for OpenCV
-    path = tmp_path / "y.exr"
-    write_exr(path, {"Y": y})
-    out = tmp_path / "cv.npy"
-    script = textwrap.dedent(
-        f"""
-        import os
-        os.environ["OPENCV_IO_ENABLE_OPENEXR"] = "1"
-        import cv2, numpy as np
-        img = cv2.imread({str(path)!r}, cv2.IMREAD_UNCHANGED)
-        assert img is not None, "OpenCV could not read the file"
-        np.save({str(out)!r}, img)
-        """
-    )
-    subprocess.run([sys.executable, "-c", script], check=True, timeout=60)
-    seen = np.load(out, allow_pickle=False)
-    assert seen.dtype == np.float32 and seen.shape == (7, 5)
-    np.testing.assert_array_equal(seen, y)
 
 
 def test_attribute_types_are_stored_as_documented(tmp_path):

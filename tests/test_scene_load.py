@@ -203,7 +203,7 @@ def test_out_of_range_values(tmp_path, old, new, pattern):
             "output: {formats: [exr, avi]}",
             r"output\.formats\[1\]: 'avi' is invalid, it must be one of \('exr', 'mp4', 'mkv'\)",
         ),
-        ("output: {formats: []}", r"output\.formats: must hold at least 1 items, got 0"),
+        ("output: {formats: []}", r"output\.formats: must hold at least 1 item, got 0"),
         ("output: {display: {white: 0}}", r"output\.display\.white: must be > 0, got 0"),
         (
             "output: {display: {transfer: srbg}}",

@@ -753,7 +753,7 @@ def test_bad_hdr_keys(tmp_path, old, new, pattern):
     ("hdr", "pattern"),
     [
         ("hdr: {timing: sequential}", r"hdr\.exposures: is required"),
-        ("hdr: {exposures: []}", r"hdr\.exposures: must hold at least 1 items, got 0"),
+        ("hdr: {exposures: []}", r"hdr\.exposures: must hold at least 1 item, got 0"),
         ("hdr: {exposures: {exposure_ms: 5}}", r"hdr\.exposures: must be a list, got a mapping"),
         ("hdr: {exposures: [5]}", r"hdr\.exposures\[0\]: must be a mapping, got a number 5"),
         ("hdr: 5", r"hdr: must be a mapping, got a number 5"),

@@ -6,7 +6,7 @@ with exit status 2. Only the chosen command's module builds its options (and imp
 need), so ``--help`` and ``--version`` stay instant.
 
 Commands: ``render`` (:mod:`~flickervideo.cli.render`), ``measure``
-(:mod:`~flickervideo.cli.measure`), ``validate``, ``schema``, ``plot``, ``study``.
+(:mod:`~flickervideo.cli.measure`), ``validate``, ``schema``, ``plot``, ``study``, ``sweep``.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from ..errors import FlickerVideoError
 __all__ = ["COMMANDS", "main"]
 
 #: The sub-commands, in the order ``--help`` lists them; each is the module of that name.
-COMMANDS = ("render", "measure", "validate", "schema", "plot", "study")
+COMMANDS = ("render", "measure", "validate", "schema", "plot", "study", "sweep")
 
 
 def _parser(selected: str | None) -> argparse.ArgumentParser:

@@ -53,6 +53,18 @@ def add_overwrite(p: argparse.ArgumentParser, what: str) -> None:
     )
 
 
+def add_metric(p: argparse.ArgumentParser, where: str) -> None:
+    """``--metric MODULE:FUNCTION`` (repeatable): a further metric of the registry or a plug-in."""
+    p.add_argument(
+        "--metric",
+        action="append",
+        default=[],
+        metavar="MODULE:FUNCTION",
+        help=f"a further metric, {where}: a registered name, a module importable from here or "
+        "a .py file, and its function fn(x, ctx); repeat for more",
+    )
+
+
 def add_quiet(p: argparse.ArgumentParser, what: str = "no progress bar") -> None:
     """``-q/--quiet``."""
     p.add_argument("-q", "--quiet", action="store_true", help=what)

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .._progress import Progress
-from ._args import add_output, add_overwrite, add_quiet, frame_range
+from ._args import add_metric, add_output, add_overwrite, add_quiet, frame_range
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
@@ -78,6 +78,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="pixel value at which an ROI counts as saturated (default: the code maximum of "
         "integer input)",
     )
+    add_metric(p, "on each ROI's series, in metrics.json")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON on stdout")
     add_overwrite(p, "a measurement")
     add_quiet(p)
@@ -102,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
     with Progress(
         src.n_frames or 0, label=f"measure {name}", unit="frame", enabled=not quiet
     ) as bar:
-        result = measure(src, rois, opts, progress=bar.update)
+        result = measure(src, rois, opts, progress=bar.update, metrics=args.metric)
     write_measure_report(result, src, out, overwrite=args.overwrite, command=args.command_line)
     if args.json:
         references = {

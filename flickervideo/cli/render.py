@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from .._progress import Progress
-from ._args import add_output, add_overwrite, add_quiet, names
+from ._args import add_metric, add_output, add_overwrite, add_quiet, names
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
@@ -39,6 +39,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--frames", type=int, default=None, metavar="N", help="render only the first N frames"
     )
+    add_metric(p, "on each ROI's exact series, in run.json's ground truth")
     add_overwrite(p, "a render")
     add_quiet(p)
     p.set_defaults(run=run)
@@ -63,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
                 overwrite=args.overwrite,
                 progress=bar.update,
                 command=args.command_line,
+                metrics=args.metric,
             )
         except KeyboardInterrupt:
             print(

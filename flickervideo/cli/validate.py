@@ -1,4 +1,4 @@
-"""``flickervideo validate SCENE``: check a scene file; print a summary or the first error."""
+"""``flickervideo validate FILE``: check a scene or sweep file; a summary, or the first error."""
 
 from __future__ import annotations
 
@@ -6,25 +6,55 @@ import argparse
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
-HELP = "check a scene file"
-DESCRIPTION = "Check a scene file; print a summary, or the first error with its line and key path."
+HELP = "check a scene or sweep file"
+DESCRIPTION = (
+    "Check a scene file, or a sweep file (one with axes: or sample:); print a summary, or the "
+    "first error with its line and key path."
+)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
-    p.add_argument("scene", metavar="SCENE")
+    p.add_argument("scene", metavar="FILE")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Load the scene; print what it is."""
+    """Load the scene or sweep; print what it is."""
     from ..scene import load_scene
 
+    if _is_sweep(args.scene):
+        return _validate_sweep(args.scene)
     scene = load_scene(args.scene)
     cam = scene.camera
     print(
         f"{args.scene}: valid scene {scene.name!r}: {cam.width}x{cam.height}, {cam.frames} "
         f"frames at {cam.fps:g} fps, exposure {cam.exposure_ms:g} ms, line time "
         f"{cam.line_time_us:.4g} us; {len(scene.lights)} lights, {len(scene.rois)} ROIs"
+    )
+    return 0
+
+
+def _is_sweep(path: str) -> bool:
+    """Whether the file is a sweep file: a mapping with ``axes`` or ``sample`` at the top."""
+    import yaml
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = yaml.safe_load(fh)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return False  # the scene loader reports what is wrong with it
+    return isinstance(data, dict) and ("axes" in data or "sample" in data)
+
+
+def _validate_sweep(path: str) -> int:
+    from ..sweep import load_sweep
+
+    plan = load_sweep(path)
+    s = plan.sweep
+    print(
+        f"{path}: valid sweep {s.name!r}: {plan.n} configurations ({plan.space.kind} over "
+        f"{', '.join(plan.space.paths)}), {s.camera.frames} frames each; metrics "
+        f"{', '.join(m.name for m in plan.metrics)}"
     )
     return 0

@@ -18,7 +18,42 @@ from pathlib import Path
 from ..errors import InputError
 from .atomic import temporary_name
 
-__all__ = ["output_folder"]
+__all__ = ["check_target", "output_folder", "publish"]
+
+
+def check_target(target: Path, *, marker: str, overwrite: bool = False) -> None:
+    """Refuse an output folder that cannot be (re)placed: a file, or a folder of something else.
+
+    Raises
+    ------
+    InputError
+        When ``target`` is a file, or a non-empty folder without ``marker`` and ``overwrite`` is
+        False, or its parent cannot be created.
+    """
+    if target.exists() and not target.is_dir():
+        raise InputError(f"{target}: exists and is not a folder; choose another output folder")
+    if target.is_dir() and not overwrite:
+        entries = list(target.iterdir())
+        if entries and not (target / marker).is_file():
+            raise InputError(
+                f"{target}: folder holds other files (no {marker} of an earlier run); "
+                "pass --overwrite to replace it, or choose another output folder"
+            )
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{target.parent}: cannot create the output folder: {exc}") from None
+
+
+def publish(tmp: Path, target: Path) -> None:
+    """Move the finished folder ``tmp`` into place at ``target`` (an earlier one is replaced)."""
+    old = None
+    if target.exists():
+        old = temporary_name(target, kind="old")
+        os.replace(target, old)
+    os.replace(tmp, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 @contextmanager
@@ -44,19 +79,7 @@ def output_folder(
         False, or cannot be created.
     """
     target = Path(path)
-    if target.exists() and not target.is_dir():
-        raise InputError(f"{target}: exists and is not a folder; choose another output folder")
-    if target.is_dir() and not overwrite:
-        entries = list(target.iterdir())
-        if entries and not (target / marker).is_file():
-            raise InputError(
-                f"{target}: folder holds other files (no {marker} of an earlier run); "
-                "pass --overwrite to replace it, or choose another output folder"
-            )
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{target.parent}: cannot create the output folder: {exc}") from None
+    check_target(target, marker=marker, overwrite=overwrite)
     tmp = temporary_name(target)
     tmp.mkdir()
     try:
@@ -64,10 +87,4 @@ def output_folder(
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    old = None
-    if target.exists():
-        old = temporary_name(target, kind="old")
-        os.replace(target, old)
-    os.replace(tmp, target)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+    publish(tmp, target)

@@ -1,6 +1,6 @@
 """The HDR merge: exposures of one frame blended into one linear image.
 
-Exports :func:`alpha`, :func:`alpha_merge` and :func:`check_merge`.
+Exports :func:`alpha`, :func:`alpha_merge`, :func:`alpha_blend` and :func:`check_merge`.
 
 Merge (the seed paper's announced "configurable alpha blend"), chained from the longest exposure
 to the shortest. With x_e the linear signal (DN above black) of exposure e, r_e the ratio of
@@ -28,7 +28,7 @@ import numpy.typing as npt
 from .._checks import check_interval, check_positive
 from ..errors import ParameterError
 
-__all__ = ["alpha", "alpha_merge", "check_merge"]
+__all__ = ["alpha", "alpha_blend", "alpha_merge", "check_merge"]
 
 
 def alpha(x: npt.ArrayLike, *, saturation: float, start: float, end: float) -> npt.NDArray[Any]:
@@ -47,8 +47,12 @@ def alpha(x: npt.ArrayLike, *, saturation: float, start: float, end: float) -> n
     """
     s, e = check_merge(start, end)
     sat = check_positive("saturation", saturation)
-    lo, hi = s * sat, e * sat
-    return np.clip((hi - np.asarray(x, dtype=np.float64)) / (hi - lo), 0.0, 1.0)
+    return _weight(np.asarray(x, dtype=np.float64), s * sat, e * sat)
+
+
+def _weight(x: Any, lo: Any, hi: Any) -> Any:
+    """1 below ``lo``, 0 above ``hi``, linear between."""
+    return np.clip((hi - x) / (hi - lo), 0.0, 1.0)
 
 
 def check_merge(start: float, end: float) -> tuple[float, float]:
@@ -104,9 +108,24 @@ def alpha_merge(
         )
     r = [check_positive(f"ratios[{i}]", x) for i, x in enumerate(ratios)]
     sats = [check_positive(f"saturations[{i}]", x) for i, x in enumerate(saturations)]
-    merged = arrays[0]
-    for i in range(1, len(arrays)):
-        a = alpha(arrays[i - 1], saturation=sats[i - 1], start=s, end=e)
-        short = r[i] * arrays[i]
-        merged = a * merged + (1.0 - a) * short
-    return merged.astype(np.float32)
+    return alpha_blend(arrays, ratios=r, saturations=sats, start=s, end=e).astype(np.float32)
+
+
+def alpha_blend(
+    signals: Sequence[npt.NDArray[np.float64]],
+    *,
+    ratios: Sequence[Any],
+    saturations: Sequence[Any],
+    start: float,
+    end: float,
+) -> npt.NDArray[np.float64]:
+    """The merge's arithmetic, float64, for checked inputs that broadcast (a batch of pixels).
+
+    ``m_0 = x_0``, ``m_e = alpha(x_{e-1}) m_{e-1} + (1 - alpha(x_{e-1})) r_e x_e`` with alpha
+    1 below ``start`` x sat_{e-1}, 0 above ``end`` x sat_{e-1}, linear between.
+    """
+    merged = signals[0]
+    for i in range(1, len(signals)):
+        a = _weight(signals[i - 1], start * saturations[i - 1], end * saturations[i - 1])
+        merged = a * merged + (1.0 - a) * (ratios[i] * signals[i])
+    return np.asarray(merged, dtype=np.float64)

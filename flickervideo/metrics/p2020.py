@@ -111,10 +111,15 @@ def fdi(x: npt.ArrayLike, *, x_ref_off: npt.ArrayLike, threshold: float = 0.1) -
     arr = _signal(x)
     thr = check_non_negative("threshold", threshold)
     ref = _reference("x_ref_off", x_ref_off, arr.shape[1:])
-    safe = np.where(ref > 0, ref, 1.0)
     with np.errstate(invalid="ignore"):
-        hit = np.where(ref > 0, (arr - ref) / safe >= thr, arr > 0)
-    return _finish(np.mean(hit, axis=0), arr)
+        c = arr - ref
+        if np.all(ref > 0):  # the usual case, without the zero-reference limit's selects
+            c /= ref
+            hit = c >= thr
+        else:
+            c /= np.where(ref > 0, ref, 1.0)
+            hit = np.where(ref > 0, c >= thr, arr > 0)
+    return _finish(np.count_nonzero(hit, axis=0) / hit.shape[0], arr)
 
 
 def mmp(x: npt.ArrayLike, *, x_ref_on: npt.ArrayLike, delta: float = 0.1) -> Any:
@@ -146,5 +151,7 @@ def mmp(x: npt.ArrayLike, *, x_ref_on: npt.ArrayLike, delta: float = 0.1) -> Any
     d = check_non_negative("delta", delta)
     ref = _reference("x_ref_on", x_ref_on, arr.shape[1:])
     with np.errstate(invalid="ignore"):
-        hit = np.abs(arr - ref) <= d * ref
-    return _finish(np.mean(hit, axis=0), arr)
+        dev = arr - ref
+        np.abs(dev, out=dev)
+        hit = dev <= d * ref
+    return _finish(np.count_nonzero(hit, axis=0) / hit.shape[0], arr)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import os
 import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -200,6 +201,8 @@ def _import(module: str) -> Any:
         sys.modules[name] = mod
         spec.loader.exec_module(mod)
         return mod
+    if os.getcwd() not in sys.path and "" not in sys.path:  # a console script's: no cwd
+        sys.path.append(os.getcwd())  # a module beside the user's files imports, as with -m
     return importlib.import_module(module)
 
 

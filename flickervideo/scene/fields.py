@@ -11,14 +11,23 @@ them.
 
 from __future__ import annotations
 
-import difflib
 import math
-from typing import Annotated, Any, Literal
+from collections.abc import Callable
+from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    WithJsonSchema,
+    model_validator,
+)
 from pydantic_core import PydanticCustomError
 
-from .._checks import show
+from .._checks import nearest, show
 
 __all__ = [
     "CurveSpec",
@@ -26,6 +35,7 @@ __all__ = [
     "Integer",
     "Number",
     "NumberOrAuto",
+    "NumberOrInf",
     "Point",
     "Section",
     "Text",
@@ -33,6 +43,7 @@ __all__ = [
     "describe",
     "fail",
     "field",
+    "one_of_shapes",
 ]
 
 
@@ -55,6 +66,30 @@ def describe(value: Any) -> str:
     return f"{kind} {show(value)}"
 
 
+def one_of_shapes(shapes: dict[str, Any], pick: Callable[[Any], str | None], message: str) -> Any:
+    """A union whose member ``pick(value)`` names (a key of ``shapes``), or ``message``.
+
+    Only the picked member reports errors, so a message names what is wrong with the value as
+    it was meant, not with every member. The tags, ``<name>``, are left out of key paths by
+    :func:`~flickervideo.scene.messages.validation_message`.
+    """
+    members = tuple(Annotated[t, Tag(f"<{name}>")] for name, t in shapes.items())
+
+    def tag(value: Any) -> str | None:
+        name = pick(value)
+        return None if name is None else f"<{name}>"
+
+    return Annotated[
+        Union[members],  # noqa: UP007 - a tuple of members needs the subscript form
+        Discriminator(
+            tag,
+            custom_error_type="flickervideo",
+            custom_error_message="{text}",
+            custom_error_context={"text": message},
+        ),
+    ]
+
+
 def fail(message: str, *, key: str | None = None) -> PydanticCustomError:
     """A validation error with the final ``message``; ``key`` names a sub-key it is about."""
     ctx: dict[str, Any] = {"text": message}
@@ -73,6 +108,14 @@ def _number(value: Any) -> float:
     if not math.isfinite(out):
         raise fail(f"must be finite, got {show(value)}")
     return out
+
+
+def _number_or_inf(value: Any) -> float:
+    if isinstance(value, float) and value == math.inf:
+        return value
+    if isinstance(value, str) and value.strip().lower() in ("inf", ".inf", "infinity"):
+        return math.inf  # as a resolved file (sweep.json, run.json) writes it: JSON has no inf
+    return _number(value)
 
 
 def _integer(value: Any) -> int:
@@ -98,6 +141,8 @@ def _flag(value: Any) -> bool:
 
 #: A finite number (an integer is one too); never a boolean or a string.
 Number = Annotated[float, BeforeValidator(_number)]
+#: A finite number or +inf (YAML ``.inf``: no limit).
+NumberOrInf = Annotated[float, BeforeValidator(_number_or_inf)]
 #: A whole number (``3.0`` is one).
 Integer = Annotated[int, BeforeValidator(_integer)]
 #: A non-empty string.
@@ -113,8 +158,8 @@ def choice(options: tuple[str, ...]) -> Any:
         value = _text(value)
         if value not in options:
             listed = ", ".join(repr(o) for o in options)
-            hint = difflib.get_close_matches(value, options, n=1)
-            more = f" (did you mean {hint[0]!r}?)" if hint else ""
+            hint = nearest(value, options)
+            more = f" (did you mean {hint!r}?)" if hint else ""
             raise fail(f"{show(value)} is invalid, it must be one of ({listed}){more}")
         return value
 
@@ -216,8 +261,8 @@ class Section(BaseModel):
         keys = list(cls.model_fields)
         for name in data:
             if name not in keys:
-                hint = difflib.get_close_matches(str(name), keys, n=1, cutoff=0.5)
-                more = f"; did you mean {hint[0]!r}?" if hint else ""
+                hint = nearest(str(name), keys, cutoff=0.5)
+                more = f"; did you mean {hint!r}?" if hint else ""
                 raise fail(
                     f"{cls.unknown_key_label(data)}{more} "
                     f"({cls.valid_keys_label()}: {', '.join(keys)})",

@@ -35,6 +35,8 @@ def _key_path(where: Where, loc: tuple[Any, ...]) -> tuple[list[Key], str | None
         if isinstance(node, dict) and item not in node and node.get("kind") == item in KINDS:
             kind = item  # the tag of a light source's union: not a key of the file
             continue
+        if isinstance(item, str) and item.startswith("<") and item.endswith(">"):
+            continue  # the tag of a fields.one_of_shapes union: not a key either
         parts.append(item)
         if isinstance(node, dict):
             node = node.get(item)
@@ -43,6 +45,10 @@ def _key_path(where: Where, loc: tuple[Any, ...]) -> tuple[list[Key], str | None
         else:
             node = None
     return parts, kind
+
+
+def _items(n: int) -> str:
+    return "1 item" if n == 1 else f"{n} items"
 
 
 def validation_message(exc: ValidationError, where: Where) -> Exception:
@@ -64,11 +70,11 @@ def validation_message(exc: ValidationError, where: Where) -> Exception:
         return where.error(parts, f"must be {op} {ctx[name]:g}, got {show(value)}")
     if typ == "too_short":
         return where.error(
-            parts, f"must hold at least {ctx['min_length']} items, got {ctx['actual_length']}"
+            parts, f"must hold at least {_items(ctx['min_length'])}, got {ctx['actual_length']}"
         )
     if typ == "too_long":
         return where.error(
-            parts, f"must hold at most {ctx['max_length']} items, got {ctx['actual_length']}"
+            parts, f"must hold at most {_items(ctx['max_length'])}, got {ctx['actual_length']}"
         )
     if typ == "list_type":
         return where.error(parts, f"must be a list, got {describe(value)}")

@@ -14,10 +14,12 @@ import copy
 import functools
 from typing import Any
 
+from pydantic import BaseModel
+
 from .sources import SOURCE_MODELS
 from .spec import SceneFile
 
-__all__ = ["json_schema"]
+__all__ = ["json_schema", "tidy_schema"]
 
 _SOURCE_DEFS = {m.__name__ for m in SOURCE_MODELS.values()}
 _SOURCE_REF = {"$ref": "#/$defs/source"}
@@ -76,23 +78,39 @@ def _null_is_empty(node: Any) -> None:
         _null_is_empty(v)
 
 
-@functools.cache
-def _schema() -> dict[str, Any]:
-    raw = SceneFile.model_json_schema(ref_template="#/$defs/{model}")
+def tidy_schema(
+    model: type[BaseModel], *, title: str, description: str, id_: str
+) -> dict[str, Any]:
+    """A pydantic model's JSON Schema for people and editors (see the module docstring).
+
+    The light sources stay under ``$defs/source``; everything else is inline.
+    """
+    raw = model.model_json_schema(ref_template="#/$defs/{model}")
     defs = raw.pop("$defs")
     top = _tidy(raw, defs)
     _null_is_empty(top)
     kinds = [_tidy(defs[m.__name__], defs) for m in SOURCE_MODELS.values()]
-    light = top["properties"]["lights"]["items"]
-    light["oneOf"] = [{"required": [s]} for s in ("rect", "circle", "polygon")]
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "$id": "https://flickervideo.example/scene.schema.json",
-        "title": "flickervideo scene",
-        "description": "A scene file: camera, background, light patches and ROIs.",
+        "$id": id_,
+        "title": title,
+        "description": description,
         **{k: v for k, v in top.items() if k != "description"},
         "$defs": {"source": {"oneOf": kinds}},
     }
+
+
+@functools.cache
+def _schema() -> dict[str, Any]:
+    schema = tidy_schema(
+        SceneFile,
+        title="flickervideo scene",
+        description="A scene file: camera, background, light patches and ROIs.",
+        id_="https://flickervideo.example/scene.schema.json",
+    )
+    light = schema["properties"]["lights"]["items"]
+    light["oneOf"] = [{"required": [s]} for s in ("rect", "circle", "polygon")]
+    return schema
 
 
 def json_schema() -> dict[str, Any]:

@@ -11,11 +11,11 @@ scene is built (their errors name the parameter, so the loader finds its line).
 from __future__ import annotations
 
 import dataclasses
-import difflib
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import BeforeValidator, Field, create_model, model_validator
 
+from .._checks import nearest
 from ..light.ac import DIMMINGS, RECTIFICATIONS
 from ..light.pwm import EDGES
 from ..light.registry import KINDS
@@ -103,8 +103,8 @@ def _head(value: Any) -> Any:
     kind = value["kind"]
     if not isinstance(kind, str) or kind not in KINDS:
         listed = ", ".join(repr(k) for k in KINDS)
-        hint = difflib.get_close_matches(kind, list(KINDS), n=1) if isinstance(kind, str) else []
-        more = f" (did you mean {hint[0]!r}?)" if hint else ""
+        hint = nearest(kind, KINDS) if isinstance(kind, str) else None
+        more = f" (did you mean {hint!r}?)" if hint else ""
         if not isinstance(kind, str) or not kind:
             raise fail(f"must be a non-empty string, got {describe(kind)}", key="kind")
         raise fail(f"{kind!r} is invalid, it must be one of ({listed}){more}", key="kind")

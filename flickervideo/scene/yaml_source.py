@@ -82,17 +82,25 @@ class Where:
     Parameters
     ----------
     file : str or None
-        The file name shown in messages (``None``: ``scene``).
+        The file name shown in messages (``None``: ``what``).
     root : object
         The parsed document (the very objects whose lines were recorded).
     lines : mapping of id -> {key: line}, optional
         What :func:`read_yaml` recorded; empty for a document built in code.
+    what : str
+        What the document is, for messages without a file (``scene``, ``sweep``).
     """
 
     def __init__(
-        self, file: str | None, root: Any, lines: Mapping[int, Mapping[str, int]] | None = None
+        self,
+        file: str | None,
+        root: Any,
+        lines: Mapping[int, Mapping[str, int]] | None = None,
+        *,
+        what: str = "scene",
     ):
         self.file = file
+        self.what = what
         self.root = root
         self._lines = lines or {}
 
@@ -128,15 +136,21 @@ class Where:
         """
         parts = list(parts)
         _, found = self.walk(parts if line is None else list(line))
-        where = self.file or "scene"
+        where = self.file or self.what
         if found is not None:
             where += f":{found}"
         path = format_path(parts)
-        return SceneError(f"{where}: {path}: {message}" if path else f"{where}: {message}")
+        return SceneError(
+            f"{where}: {path}: {message}" if path else f"{where}: {message}",
+            param=path or None,
+            detail=message,
+        )
 
 
-def read_yaml(path: Path) -> tuple[Any, Where]:
+def read_yaml(path: Path, *, what: str = "scene") -> tuple[Any, Where]:
     """Parse a YAML file safely; return the document and where its keys sit.
+
+    ``what`` names the document in messages (``scene file not found``, ``sweep file ...``).
 
     Raises
     ------
@@ -149,9 +163,9 @@ def read_yaml(path: Path) -> tuple[Any, Where]:
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise InputError(f"{path}: scene file not found") from None
+        raise InputError(f"{path}: {what} file not found") from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read the scene file: {exc}") from None
+        raise InputError(f"{path}: cannot read the {what} file: {exc}") from None
     loader = _LineLoader(text)
     loader.lines = {}
     try:
@@ -165,4 +179,4 @@ def read_yaml(path: Path) -> tuple[Any, Where]:
         raise SceneError(f"{path}: YAML error: {exc}") from None
     finally:
         loader.dispose()
-    return data, Where(str(path), data, loader.lines)
+    return data, Where(str(path), data, loader.lines, what=what)

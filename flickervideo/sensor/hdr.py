@@ -16,11 +16,12 @@ The merge of the exposures is the ISP's (:mod:`flickervideo.isp.merge`).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from .._checks import check_non_negative, check_positive, validate_choice
 from ..errors import ParameterError
 
-__all__ = ["HDR_TIMINGS", "exposure_offsets"]
+__all__ = ["HDR_TIMINGS", "exposure_offsets", "sequential_offsets"]
 
 #: HDR exposure placements, by name.
 HDR_TIMINGS = ("sequential", "simultaneous", "explicit")
@@ -67,7 +68,15 @@ def exposure_offsets(
         raise ParameterError(f"offsets_s applies to timing 'explicit' only, not {mode!r}")
     if mode == "simultaneous":
         return (0.0,) * len(exp)
-    out = [0.0]
-    for e in exp[:-1]:
+    return tuple(sequential_offsets(exp, gap))
+
+
+def sequential_offsets(exposures: Sequence[Any], gap: Any) -> list[Any]:
+    """Offsets of exposures that follow one another: 0, then the previous end plus the gap.
+
+    Works on numbers and, elementwise, on arrays (a batch of cameras).
+    """
+    out: list[Any] = [0.0 * exposures[0]]
+    for e in exposures[:-1]:
         out.append(out[-1] + e + gap)
-    return tuple(out)
+    return out

@@ -13,6 +13,8 @@ Table 2 lists "contrast 0.75 au": that is the on level, offset + contrast, not t
 Each configuration is a time series of frames k = 0 .. N-1 exposed over
 [start + k / fps, start + k / fps + exposure] (timing shared with the renderer), integrated
 exactly, in the paper's unit (level x ms), scaled by the sensitivity and clipped at the full well.
+The study is a sweep (:func:`study_sweep`), evaluated by the sweep engine: the same numbers as
+``flickervideo sweep p2020``.
 
 References
 ----------
@@ -40,18 +42,9 @@ from .._checks import (
 )
 from ..errors import ParameterError
 from ..light.pwm import EDGES, PWM
-from ..metrics import (
-    MMP_REFERENCES,
-    PhaseSignal,
-    apparent_frequency,
-    fdi,
-    fmi,
-    mmp,
-    phase_averaged,
-    references,
-    saturated,
-)
-from ..sensor.simple import apply_full_well, apply_sensitivity, check_full_well
+from ..sensor.simple import check_full_well
+from ..sweep.engine import evaluate_chunk, plan_sweep
+from ..sweep.spec import SweepFile
 from ..timing import ExposureTiming
 
 __all__ = ["ConfigResult", "P2020Config", "StudyResult", "run_p2020_study"]
@@ -195,63 +188,50 @@ class StudyResult:
         raise KeyError((frequency_hz, duty_cycle, exposure_ms))
 
 
-def _evaluate(cfg: P2020Config, f: float, d: float, e_ms: float) -> ConfigResult:
-    light = cfg.light(f, d)
-    t0, t1 = cfg.timing(e_ms).windows(cfg.frames, 1)
-    raw = 1000.0 * light.integral(t0[:, 0, 0], t1[:, 0, 0])  # au: level x ms
-    x = apply_full_well(apply_sensitivity(raw, cfg.sensitivity), cfg.full_well_au)
+def study_sweep(cfg: P2020Config) -> SweepFile:
+    """The study as a sweep: the grid in the study's order (exposure, duty cycle, frequency).
 
-    refs = references(
-        x, light=light, exposure_ms=e_ms, scale=cfg.sensitivity, ceiling=cfg.full_well_au
+    The phase-averaged columns are on; the sweep engine's table then holds every column of
+    ``results.csv`` but the constant ones.
+    """
+    n = len(cfg.exposures_ms) * len(cfg.duty_cycles) * len(cfg.frequencies_hz)
+    return SweepFile.model_validate(
+        {
+            "name": "p2020",
+            "light": {
+                "kind": "pwm",
+                "frequency_hz": cfg.frequencies_hz[0],
+                "duty_cycle": cfg.duty_cycles[0],
+                "edge": cfg.edge,
+                "hlc": cfg.hlc,
+                "offset": cfg.offset,
+                "contrast": cfg.contrast,
+                "phase_deg": cfg.phase_deg,
+            },
+            "camera": {
+                "fps": cfg.fps,
+                "frames": cfg.frames,
+                "exposure_ms": cfg.exposures_ms[0],
+                "start_ms": cfg.start_ms,
+            },
+            "pixel": {"sensitivity": cfg.sensitivity, "full_well": cfg.full_well_au},
+            "axes": {
+                "camera.exposure_ms": list(cfg.exposures_ms),
+                "light.duty_cycle": list(cfg.duty_cycles),
+                "light.frequency_hz": list(cfg.frequencies_hz),
+            },
+            "metrics": ["fmi", "fdi", "mmp", "saturated"],
+            "measure": {"threshold": cfg.threshold, "delta": cfg.delta},
+            "phase_averaged": True,
+            "chunk_size": n,
+        }
     )
-    x_off = float(refs.model["off_level"].values[0])
-    refs_on = {
-        "on_level": float(refs.model["on_level"].values[0]),
-        "dc_equivalent": float(refs.model["dc_equivalent"].values[0]),
-        "segment_mean": float(refs.on.values),
-    }
-    sig = PhaseSignal(light, exposure_ms=e_ms, scale=cfg.sensitivity, ceiling=cfg.full_well_au)
-    pa_refs = dict(refs_on, segment_mean=sig.mean())
-    row: dict[str, Any] = {
-        "frequency_hz": f,
-        "duty_cycle": d,
-        "exposure_ms": e_ms,
-        "edge": cfg.edge,
-        "hlc": cfg.hlc,
-        "offset": cfg.offset,
-        "contrast": cfg.contrast,
-        "phase_deg": cfg.phase_deg,
-        "fps": cfg.fps,
-        "frames": cfg.frames,
-        "apparent_frequency_hz": float(apparent_frequency(f, fps=cfg.fps)),
-        "x_min": float(np.min(x)),
-        "x_max": float(np.max(x)),
-        "x_mean": float(np.mean(x)),
-        "x_ref_off": x_off,
-        **{f"x_ref_{k}": v for k, v in refs_on.items()},
-        "fmi": float(fmi(x)),
-        "fdi": float(fdi(x, x_ref_off=x_off, threshold=cfg.threshold)),
-        **{f"mmp_{k}": float(mmp(x, x_ref_on=v, delta=cfg.delta)) for k, v in refs_on.items()},
-        "saturated": bool(saturated(x, level=cfg.full_well_au)),
-    }
-    pa = phase_averaged(
-        light,
-        exposure_ms=e_ms,
-        x_ref_off=x_off,
-        threshold=cfg.threshold,
-        delta=cfg.delta,
-        signal=sig,
-    )
-    row["x_min_any_phase"] = pa.x_min
-    row["x_max_any_phase"] = pa.x_max
-    row["fmi_phase_avg"] = pa.fmi
-    row["fdi_phase_avg"] = pa.fdi
-    for k in MMP_REFERENCES:
-        pk = phase_averaged(
-            light, exposure_ms=e_ms, x_ref_on=pa_refs[k], delta=cfg.delta, signal=sig
-        )
-        row[f"mmp_{k}_phase_avg"] = pk.mmp
-    return ConfigResult(f, d, e_ms, light, x, row)
+
+
+#: Columns of results.csv that are the configuration's fixed values, not the sweep's.
+_FIXED = ("edge", "hlc", "offset", "contrast", "phase_deg", "fps", "frames")
+#: Columns of a sweep's results that the study's rows leave out (results.csv keeps its columns).
+_SWEEP_ONLY = ("config_id", "light_mean")
 
 
 def run_p2020_study(
@@ -271,11 +251,20 @@ def run_p2020_study(
     StudyResult
     """
     cfg = P2020Config() if config is None else config
+    plan = plan_sweep(study_sweep(cfg))
+    res = evaluate_chunk(plan, 0, plan.n, keep_series=True)
+    assert res.series is not None
+    cols = res.columns
     out = []
-    for e_ms in cfg.exposures_ms:
-        for d in cfg.duty_cycles:
-            for f in cfg.frequencies_hz:
-                out.append(_evaluate(cfg, f, d, e_ms))
-                if progress is not None:
-                    progress()
+    for i in range(plan.n):
+        f = float(cols["light.frequency_hz"][i])
+        d = float(cols["light.duty_cycle"][i])
+        e_ms = float(cols["camera.exposure_ms"][i])
+        row = {c: getattr(cfg, c) for c in _FIXED}
+        row |= {"frequency_hz": f, "duty_cycle": d, "exposure_ms": e_ms}
+        row |= {k: v[i].item() for k, v in cols.items() if k not in _SWEEP_ONLY
+                and not k.startswith(("light.", "camera."))}  # fmt: skip
+        out.append(ConfigResult(f, d, e_ms, cfg.light(f, d), res.series[i], row))
+        if progress is not None:
+            progress()
     return StudyResult(cfg, tuple(out))

@@ -1,0 +1,90 @@
+"""``flickervideo sweep SWEEP.yaml [-o DIR] [--workers N] [--scheduler ADDRESS] [--resume]``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .._progress import Progress
+from ._args import add_metric, add_output, add_overwrite, add_quiet
+
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+
+HELP = "test flicker metrics over a grid or sample of configurations"
+DESCRIPTION = (
+    "Run a sweep: any metric, built-in or a MODULE:FUNCTION plug-in, over a grid or a sample "
+    "of light, camera and pixel configurations (one pixel or an ROI of rows each, no image), "
+    "in this process or on a Dask cluster. Writes DIR/results/ (Parquet, one row per "
+    "configuration), sweep.json, figures/ and summary.md. SWEEP is a file or the name of a "
+    "shipped sweep (p2020, lfm_map, hdr_merge)."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The command's options."""
+    p.add_argument("sweep", metavar="SWEEP", help="sweep file, or a shipped sweep's name")
+    add_output(p, None, "outputs/sweeps/<name>")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="worker processes of a local Dask cluster (default: the number of cores; 1: run "
+        "in this process)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="send the chunks to an existing Dask scheduler (tcp://HOST:PORT) instead",
+    )
+    p.add_argument("--resume", action="store_true", help="continue a killed sweep")
+    add_metric(p, "a column of the results")
+    p.add_argument("--yes", action="store_true", help="run a very large sweep anyway")
+    add_overwrite(p, "a sweep")
+    add_quiet(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep; print the folder."""
+    from ..sweep import load_sweep
+    from ..sweep.report import write_report
+    from ..sweep.run import run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        print("flickervideo: error: --workers must be >= 1", file=sys.stderr)
+        return 2
+    plan = load_sweep(args.sweep, extra_metrics=args.metric)
+    out = Path(args.output) if args.output else Path("outputs") / "sweeps" / str(plan.sweep.name)
+    label = f"sweep {plan.sweep.name}"
+    with Progress(plan.n, label=label, unit="config", enabled=not args.quiet) as bar:
+        calls = iter(range(2**62))
+
+        def update(n: int) -> None:  # run_sweep's first call: what a killed run finished
+            bar.update(n, earlier=next(calls) == 0)
+
+        try:
+            res = run_sweep(
+                plan,
+                out,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                overwrite=args.overwrite,
+                yes=args.yes,
+                progress=update,
+                command=args.command_line,
+                report=write_report,
+            )
+        except KeyboardInterrupt:
+            print(
+                f"\nflickervideo: sweep interrupted; finished chunks are kept for --resume "
+                f"(nothing was written to {out})",
+                file=sys.stderr,
+            )
+            return 130
+    rate = res.evaluated / res.seconds if res.seconds > 0 else float("inf")
+    print(f"wrote {res.folder}/ ({res.n} configurations, {rate:,.0f} per second, {res.engine})")
+    return 0

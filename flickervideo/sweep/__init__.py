@@ -1,0 +1,17 @@
+"""The sweep stage: any metric over a grid or a sample of camera and light configurations.
+
+Contract: batched configurations of one pixel (or an ROI over rows), no image, through the
+renderer's timing, integral and metric code; chunks of configuration ids, each one vectorised
+evaluation and one Parquet part, in-process or on a Dask cluster; the result never depends on
+the chunking or the workers.
+
+- :class:`SweepFile` (:mod:`~flickervideo.sweep.spec`): the sweep file, declared once;
+  :func:`load_sweep` reads and checks one;
+- :mod:`~flickervideo.sweep.space`: configurations by id (grid or sample);
+- :func:`evaluate_chunk` (:mod:`~flickervideo.sweep.engine`): one chunk's table;
+- :func:`run_sweep` (:mod:`~flickervideo.sweep.run`): the whole sweep into its folder.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach_stub(__name__, __file__)

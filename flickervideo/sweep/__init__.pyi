@@ -1,0 +1,25 @@
+from .engine import BATCH, ChunkResult, SweepPlan, evaluate_chunk, plan_sweep
+from .load import SHIPPED, load_sweep, shipped_sweep, sweep_from_dict, sweep_schema
+from .run import MARKER, SweepResult, run_sweep
+from .space import AxisError, Space, space_of
+from .spec import SweepFile
+
+__all__ = [
+    "BATCH",
+    "MARKER",
+    "SHIPPED",
+    "AxisError",
+    "ChunkResult",
+    "Space",
+    "SweepFile",
+    "SweepPlan",
+    "SweepResult",
+    "evaluate_chunk",
+    "load_sweep",
+    "plan_sweep",
+    "run_sweep",
+    "shipped_sweep",
+    "space_of",
+    "sweep_from_dict",
+    "sweep_schema",
+]

@@ -1,0 +1,310 @@
+"""A whole sweep into its folder: chunks in-process, on a local Dask cluster, or on a cluster.
+
+Exports :func:`run_sweep`, :class:`SweepResult` and :data:`MARKER`. The configurations are cut
+into chunks of ids (``chunk_size``); each chunk is one vectorised evaluation
+(:func:`~flickervideo.sweep.evaluate_chunk`) and one Parquet part, ``results/part-NNNNNN.parquet``,
+written atomically by the client as chunks come back (the workers need no shared file system).
+The folder is built under ``.<name>.sweep-partial`` beside the target and moved into place when
+complete, so it appears whole or not at all; a killed sweep leaves that partial folder, which
+``resume`` continues from its finished parts (the result is identical to an uninterrupted run:
+a configuration's numbers depend on its id alone). With ``workers=1`` everything runs in this
+process; with N > 1 a local cluster of N worker processes (``dask.distributed.LocalCluster``);
+with a ``scheduler`` address the chunks go to that cluster.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+import uuid
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError, ParameterError
+from ..io.outdir import check_target, publish
+from ..io.provenance import provenance, write_json
+from .engine import SweepPlan, evaluate_chunk, plan_payload
+
+__all__ = ["MARKER", "SweepResult", "run_sweep"]
+
+#: The file that marks a folder as a sweep.
+MARKER = "sweep.json"
+_PARTIAL = "sweep-partial"
+#: Above this many configurations, or a quarter of the free disk, a sweep needs ``yes``.
+_MAX_CONFIGS = 50_000_000
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What :func:`run_sweep` wrote: the folder, the number of configurations, the time."""
+
+    folder: Path
+    n: int
+    seconds: float
+    engine: str
+    evaluated: int = 0  # configurations evaluated by this run (fewer when resumed)
+
+
+def _table(columns: dict[str, Any]) -> Any:
+    import pyarrow as pa  # heavy: loaded on first use
+
+    arrays = {}
+    for name, v in columns.items():
+        v = np.asarray(v)
+        arrays[name] = pa.array(v.tolist() if v.dtype == object else v)
+    return pa.table(arrays)
+
+
+def chunk_ipc(payload: str, start: int, stop: int) -> bytes:
+    """A chunk's table as Arrow IPC bytes: what a worker sends back to the client."""
+    import pyarrow as pa
+
+    table = _table(evaluate_chunk(payload, start, stop).columns)
+    sink = pa.BufferOutputStream()
+    with pa.ipc.new_stream(sink, table.schema) as writer:
+        writer.write_table(table)
+    return bytes(sink.getvalue())
+
+
+def _write_part(folder: Path, index: int, data: bytes | Any) -> None:
+    """Write a chunk's part atomically (a part is whole or absent)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.ipc.open_stream(data).read_all() if isinstance(data, bytes) else data
+    final = folder / f"part-{index:06d}.parquet"
+    tmp = folder / f".part-{index:06d}.parquet.partial"
+    pq.write_table(table, tmp)
+    os.replace(tmp, final)
+
+
+def _chunks(n: int, size: int) -> list[tuple[int, int, int]]:
+    return [(i, s, min(s + size, n)) for i, s in enumerate(range(0, n, size))]
+
+
+def _done(results: Path, chunks: list[tuple[int, int, int]]) -> set[int]:
+    """The chunks whose part is whole (its row count is the chunk's)."""
+    import pyarrow.parquet as pq
+
+    out = set()
+    for i, s, e in chunks:
+        part = results / f"part-{i:06d}.parquet"
+        try:
+            if part.is_file() and pq.read_metadata(part).num_rows == e - s:
+                out.add(i)
+        except Exception:  # a damaged part is evaluated again
+            part.unlink(missing_ok=True)
+    return out
+
+
+def _fingerprint(plan: SweepPlan) -> str:
+    text = json.dumps(plan.sweep.model_dump(mode="json"), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _check_size(plan: SweepPlan, target: Path, yes: bool) -> None:
+    probe = evaluate_chunk(plan, 0, 1).columns
+    row_bytes = 8 * len(probe) + 16
+    total = plan.n * row_bytes
+    parent = next(p for p in [target, *target.parents] if p.exists())
+    free = shutil.disk_usage(parent).free
+    if (plan.n > _MAX_CONFIGS or total > free / 4) and not yes:
+        raise ParameterError(
+            f"sweep {plan.sweep.name!r}: {plan.n} configurations, about {total / 1e9:.2f} GB of "
+            f"results against {free / 1e9:.1f} GB free on {parent}; pass --yes to run it anyway"
+        )
+
+
+def _start(
+    plan: SweepPlan, target: Path, *, resume: bool, overwrite: bool
+) -> tuple[Path, list[tuple[int, int, int]]]:
+    """The partial folder (new, or the killed run's when resuming) and the chunks."""
+    check_target(target, marker=MARKER, overwrite=overwrite)
+    partial = target.parent / f".{target.name}.{_PARTIAL}"
+    chunks = _chunks(plan.n, plan.sweep.chunk_size)
+    state = {"fingerprint": _fingerprint(plan), "chunk_size": plan.sweep.chunk_size}
+    stamp = partial / "partial.json"
+    if resume and stamp.is_file():
+        if json.loads(stamp.read_text(encoding="utf-8")) != state:
+            raise InputError(
+                f"{partial}: the unfinished sweep there was made from another sweep file or "
+                "chunking; run without --resume to start again"
+            )
+        return partial, chunks
+    if resume:
+        raise InputError(f"{target}: no unfinished sweep to resume ({partial} does not exist)")
+    shutil.rmtree(partial, ignore_errors=True)
+    (partial / "results").mkdir(parents=True)
+    write_json(stamp, state)
+    return partial, chunks
+
+
+def _in_process(
+    plan: SweepPlan, chunks: list[tuple[int, int, int]]
+) -> Iterator[tuple[int, int, Any]]:
+    for i, s, e in chunks:
+        yield i, e - s, _table(evaluate_chunk(plan, s, e).columns)
+
+
+#: The local cluster's worker environment. Dask sets glibc's trim threshold to 64 KiB, which
+#: also freezes the mmap threshold at 128 KiB: every batch's MB-sized temporary would then be
+#: a fresh mmap, page-faulted anew, and a chunk takes 1.7x as long as in this process.
+_WORKER_ENVIRON = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": 256 * 2**20,
+    "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": 32 * 2**20,
+}
+
+
+def _on_cluster(
+    payload: str, chunks: list[tuple[int, int, int]], workers: int, scheduler: str | None
+) -> Iterator[tuple[int, int, bytes]]:
+    """Chunks on Dask, a bounded number in flight, yielded as they finish."""
+    import logging
+
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    if scheduler is None:
+        import dask
+
+        with dask.config.set(_WORKER_ENVIRON):
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                # no dashboard, but the scheduler's HTTP server (health routes) still starts:
+                # on 8787 by default, warning and moving when that is taken (another cluster)
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                silence_logs=logging.ERROR,
+            )
+        client = Client(cluster)
+    else:
+        cluster = None
+        try:
+            client = Client(scheduler, timeout="10s")
+        except OSError as exc:
+            raise InputError(f"{scheduler}: no Dask scheduler answers there: {exc}") from None
+        except ValueError as exc:  # a malformed address: no port, an unknown scheme
+            raise InputError(
+                f"{scheduler}: not a Dask scheduler address (tcp://HOST:PORT): {exc}"
+            ) from None
+    try:
+        n_workers = max(len(client.scheduler_info()["workers"]), 1)
+        pending = list(reversed(chunks))
+        size = {i: e - s for i, s, e in chunks}
+        # keys unique to this run: another sweep on the same scheduler has chunks 0, 1, ... too
+        run = uuid.uuid4().hex
+        futures = as_completed()
+        for _ in range(min(2 * n_workers, len(pending))):
+            i, s, e = pending.pop()
+            futures.add(client.submit(chunk_ipc, payload, s, e, key=f"chunk-{run}-{i}", pure=False))
+        for fut in futures:
+            i = int(fut.key.rsplit("-", 1)[1])
+            yield i, size[i], fut.result()
+            if pending:
+                j, s, e = pending.pop()
+                futures.add(
+                    client.submit(chunk_ipc, payload, s, e, key=f"chunk-{run}-{j}", pure=False)
+                )
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _engine(
+    plan: SweepPlan, todo: list[tuple[int, int, int]], workers: int | None, scheduler: str | None
+) -> tuple[str, Iterator[tuple[int, int, Any]]]:
+    """Where the chunks run (named for sweep.json) and the stream of their finished tables."""
+    n_workers = workers or os.cpu_count() or 1
+    if scheduler is not None:
+        return f"dask scheduler {scheduler}", _on_cluster(plan_payload(plan), todo, 0, scheduler)
+    if n_workers == 1 or len(todo) <= 1:
+        return "in-process", _in_process(plan, todo)
+    engine = f"local dask cluster of {n_workers} processes"
+    return engine, _on_cluster(plan_payload(plan), todo, n_workers, None)
+
+
+def run_sweep(
+    plan: SweepPlan,
+    out_dir: str | os.PathLike[str],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    yes: bool = False,
+    progress: Callable[[int], None] | None = None,
+    command: list[str] | None = None,
+    report: Callable[[SweepPlan, Path], list[str]] | None = None,
+) -> SweepResult:
+    """Run a sweep into ``out_dir``: results, ``sweep.json`` and, with ``report``, its figures.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+        From :func:`~flickervideo.sweep.load_sweep`.
+    out_dir : path-like
+        The folder; an earlier sweep there is replaced, anything else needs ``overwrite``.
+    workers : int, optional
+        1: in this process; N > 1: a local cluster of N processes; default the number of cores.
+    scheduler : str, optional
+        The address of an existing Dask scheduler (``tcp://host:port``) instead.
+    resume : bool
+        Continue the unfinished sweep of the same file in ``.<name>.sweep-partial``.
+    yes : bool
+        Run a sweep whose results would be very large (see the error without it).
+    progress : callable, optional
+        Called first with the number of configurations an earlier, killed run finished (0 for
+        a fresh sweep), then with that of each chunk as it finishes.
+    report : callable, optional
+        ``report(plan, folder)`` writes the figures and ``summary.md`` into the folder before
+        it is moved into place, and returns the files it wrote.
+    """
+    if workers is not None and workers < 1:  # 0 would mean all cores, -1 a cluster of none
+        raise ParameterError(f"workers must be >= 1, got {workers}")
+    target = Path(out_dir)
+    _check_size(plan, target, yes)
+    partial, chunks = _start(plan, target, resume=resume, overwrite=overwrite)
+    results = partial / "results"
+    done = _done(results, chunks)  # once: each part's metadata read once, not once per chunk
+    todo = [c for c in chunks if c[0] not in done]
+    engine, stream = _engine(plan, todo, workers, scheduler)
+    t = time.perf_counter()
+    if progress is not None:
+        progress(plan.n - sum(e - s for _, s, e in todo))
+    try:
+        for i, count, data in stream:
+            _write_part(results, i, data)
+            if progress is not None:
+                progress(count)
+    except BaseException:
+        if not any(results.glob("part-*.parquet")):  # nothing to resume from: leave nothing
+            shutil.rmtree(partial, ignore_errors=True)
+        raise
+    seconds = time.perf_counter() - t
+    files = [] if report is None else report(plan, partial)
+    record = {
+        "kind": "flickervideo sweep",
+        "sweep": plan.sweep.model_dump(mode="json"),
+        "configurations": plan.n,
+        "space": plan.space.kind,
+        "axes": list(plan.space.paths),
+        "chunking": {"chunk_size": plan.sweep.chunk_size, "chunks": len(chunks)},
+        "engine": engine,
+        "seconds": seconds,
+        "results": "results/: Parquet, one row per configuration (pandas.read_parquet)",
+        "files": files,
+        **provenance(command=command),
+    }
+    write_json(partial / MARKER, record)
+    (partial / "partial.json").unlink()
+    publish(partial, target)
+    return SweepResult(target, plan.n, seconds, engine, sum(e - s for _, s, e in todo))
