@@ -6,10 +6,11 @@ every format: EXR, MP4 and MKV) and stores the digests in ``tests/data/render_di
 
 - the EXR frames as OpenEXR reads them back: every channel's float32 pixels and every header
   attribute (sorted by name);
-- the code values handed to the H.264 and FFV1 encoders (captured at ``VideoWriter.write``); the
-  MP4 file's bytes, compared only when the PyAV build (FFmpeg libraries) is the one the digests
-  were made with (an encoder of another version writes other bytes from the same codes); the
-  lossless MKV's decoded frames (its file holds a random Matroska segment id);
+- the code values handed to the H.264 and FFV1 encoders (captured at ``VideoWriter.write``),
+  not the MP4's bytes: libx264 reads memory it has not written on some content (the same codes
+  encoded twice in one process gave other bytes once freed buffers were reused, with any thread
+  setting), so its file is reproducible only in what it was given; the lossless MKV's decoded
+  frames (its file holds a random Matroska segment id);
 - ``measure`` on each short render: ``metrics.json`` without provenance, and ``timeseries.csv``;
 - ``results.csv`` of the default ``study p2020``;
 - ``groundtruth.csv`` and ``rois.json`` byte for byte, and ``run.json`` parsed, without the
@@ -125,7 +126,6 @@ def render_digest(name: str, out: Path) -> dict[str, Any]:
         "exr": exr.hexdigest(),
         "mp4_codes": codes["video.mp4"].hexdigest(),
         "mkv_codes": codes["video_lossless.mkv"].hexdigest(),
-        "mp4_file": _sha((out / "video.mp4").read_bytes()),
         "mkv_decoded": _decoded_digest(out / "video_lossless.mkv"),
         "groundtruth_csv": _sha((out / "groundtruth.csv").read_bytes()),
         "rois_json": _sha((out / "rois.json").read_bytes()),

@@ -13,7 +13,6 @@ import json
 import pytest
 from _render_digest import (
     DIGESTS,
-    library_versions,
     measure_digest,
     render_digest,
     shipped,
@@ -31,13 +30,7 @@ def test_every_shipped_scene_has_a_digest():
 def test_short_render_is_bit_identical(name, tmp_path):
     got = render_digest(name, tmp_path / name)
     got["measure"] = measure_digest(tmp_path / name, tmp_path / "measure")
-    want = dict(STORED["scenes"][name])
-    same_encoder = library_versions() == STORED["versions"]
-    if not same_encoder:
-        # another FFmpeg build encodes the same codes into other bytes; the codes still compare
-        want.pop("mp4_file")
-        got.pop("mp4_file")
-    assert got == want
+    assert got == STORED["scenes"][name]
 
 
 def test_study_p2020_results_are_bit_identical(tmp_path):

@@ -14,7 +14,6 @@ Sources of the expected values:
 
 from __future__ import annotations
 
-import concurrent.futures
 import copy
 import json
 import math
@@ -42,8 +41,15 @@ from flickervideo.sweep import run as run_module
 from flickervideo.sweep import sweep_from_dict
 from flickervideo.sweep.run import run_sweep
 
-PWM = {"kind": "pwm", "frequency_hz": 90, "duty_cycle": 0.5, "edge": "rc", "hlc": 0.001,
-       "offset": 0.25, "contrast": 0.5}  # fmt: skip
+PWM = {
+    "kind": "pwm",
+    "frequency_hz": 90,
+    "duty_cycle": 0.5,
+    "edge": "rc",
+    "hlc": 0.001,
+    "offset": 0.25,
+    "contrast": 0.5,
+}
 SWEEP: dict[str, Any] = {
     "name": "t",
     "light": PWM,
@@ -422,22 +428,26 @@ def test_a_module_metric_runs_on_the_cluster(cluster, tmp_path, monkeypatch):
 
 
 def test_two_sweeps_at_once_on_one_cluster_keep_their_chunks(cluster, tmp_path):
-    """Two clients on one scheduler: each sweep's chunks are its own (the same ids)."""
-    plans = {
-        fps: sweep_from_dict(
-            sweep(name=f"fps{fps}", camera={"fps": fps, "frames": 60, "exposure_ms": 11})
+    """Two clients (two commands) on one scheduler: each sweep's chunks are its own."""
+    runs = {}
+    for fps in (30, 25):
+        data = sweep(name=f"fps{fps}", camera={"fps": fps, "frames": 60, "exposure_ms": 11})
+        file = write_sweep(tmp_path / f"fps{fps}.yaml", data)
+        proc = subprocess.Popen(
+            cli(str(file), "-o", str(tmp_path / f"c{fps}"), "--scheduler", cluster, "-q"),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=tmp_path,
         )
-        for fps in (30, 25)
-    }
-    with concurrent.futures.ThreadPoolExecutor(2) as pool:
-        jobs = [
-            pool.submit(run_sweep, plan, tmp_path / f"c{fps}", scheduler=cluster)
-            for fps, plan in plans.items()
-        ]
-        for job in jobs:
-            job.result(timeout=120)
-    for fps, plan in plans.items():
-        run_sweep(plan, tmp_path / f"r{fps}", workers=1)
+        runs[fps] = (data, proc)
+    for fps, (data, proc) in runs.items():
+        try:
+            _, err = proc.communicate(timeout=120)
+        finally:
+            proc.kill()
+        assert proc.returncode == 0, err
+        run_sweep(sweep_from_dict(data), tmp_path / f"r{fps}", workers=1)
         assert_identical(table(tmp_path / f"c{fps}"), table(tmp_path / f"r{fps}"))
 
 
