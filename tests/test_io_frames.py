@@ -163,7 +163,12 @@ def test_grey_16_bit_png(tmp_path):
     src = open_frames(tmp_path / "a.png")
     assert src.channels == ("Y",) and src.saturation_level == 65535.0 and src.n_frames == 1
     np.testing.assert_array_equal(src.frame(0), grey)
-    with pytest.raises(ParameterError, match=r"channel 'R' is invalid .* one of \('Y'\)"):
+    # one plane is named as such, not as a one-item list ("one of ('Y')")
+    one_plane = (
+        r"channel 'R' is invalid for .*a\.png: the input has one plane, 'Y', so the channel "
+        r"must be 'Y' \(or left out\)$"
+    )
+    with pytest.raises(ParameterError, match=one_plane):
         open_frames(tmp_path / "a.png", channel="R")
 
 

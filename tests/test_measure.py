@@ -236,7 +236,9 @@ def test_measure_output_folder(tmp_path):
         assert data[:8] == PNG_SIGNATURE, png
         img = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
         assert img is not None and img.shape[0] > 10 and img.shape[1] > 10, png
-    assert cv2.imread(str(out / "rois.png")).shape[:2] == (24, 32)  # the frame, ROIs drawn
+    # the frame with the ROIs drawn, enlarged by a whole factor to >= 1280 px on its longer side
+    # (flickervideo.measure.overlay.MIN_LONG_SIDE_PX) so that the labels are legible
+    assert cv2.imread(str(out / "rois.png")).shape[:2] == (24 * 40, 32 * 40)
     assert _hidden(tmp_path) == []
 
 

@@ -445,7 +445,9 @@ def test_the_display_video_shows_the_same_artefact(headlamp):
     src, rois, opts = open_measurement(out / "video.mp4", rois_path=out / "rois.json")
     assert src.kind == "video" and src.n_frames == 90
     res = measure(src, rois, opts)
-    assert res.source["saturation_level"] == 255.0
+    # the MP4 is tagged sRGB: decoded to linear light (code 255 = 1), and its tone map noted
+    assert res.source["linearized"] == "srgb" and res.source["saturation_level"] == 1.0
+    assert any("tone-mapped" in n for n in res.notes)
     upper, lower = _bounds(90)
     lit = _lit(res)
     assert lower <= lit <= upper

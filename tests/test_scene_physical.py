@@ -26,7 +26,7 @@ Where the expected values come from:
   cut, a logistic short pass at 50 % at 650 nm with an 8 nm slope; red, 0.9 x a logistic long pass
   at 590 nm with a 10 nm slope x the IR cut; near-infrared, 1);
 - CSV rules: ``flickervideo.spectral._curves.read_csv_curve`` (strictly increasing wavelengths,
-  values >= 0, <= 1 for a QE or a transmittance, at least 5 samples; errors name the file and the
+  values >= 0, <= 1 for a QE or a transmittance, at least 3 samples; errors name the file and the
   1-based line of the file);
 - messages: ``STYLE.md`` items 3 and 7 (``file:line: key.path: message``, the valid names listed,
   "did you mean"), the CLI's documented exit status 2 with one line on stderr;
@@ -603,12 +603,12 @@ def test_bad_csv_curve_names_its_file_and_line(tmp_path, target, problem):
 
 @pytest.mark.parametrize("target", list(_TARGETS))
 def test_csv_curve_with_too_few_samples_names_its_file(tmp_path, target):
-    (tmp_path / "curve.csv").write_text("wavelength_nm,v\n400,0.1\n500,0.5\n600,0.2\n700,0.1\n")
+    (tmp_path / "curve.csv").write_text("wavelength_nm,v\n400,0.1\n500,0.5\n")
     old, new, needle, path = _TARGETS[target]
     text = _replace(old, new)
     csv_path = re.escape(str(tmp_path / "curve.csv"))
     load_raises(
-        tmp_path, text, _where(text, needle, path) + rf"{csv_path}: needs at least 5 samples, got 4"
+        tmp_path, text, _where(text, needle, path) + rf"{csv_path}: needs at least 3 samples, got 2"
     )
 
 

@@ -88,21 +88,36 @@ def test_shipped_scene_renders_small(name, tmp_path):
     assert np.any(res.roi_series > 0)
 
 
-def test_with_frames_keeps_or_drops_the_measure_defaults():
+def test_with_frames_keeps_cuts_or_drops_the_measure_defaults():
     chart = load_scene()
     assert chart.camera.frames == 300
     assert chart.measure.start_frame == 61
     assert chart.measure.reference_off_frames == [1, 28]
     assert chart.measure.reference_on_frames == [31, 58]
+    assert chart.notes == ()
+    cut = with_frames(chart, 100)  # everything fits: nothing changes, nothing to say
+    assert cut.measure == chart.measure and cut.notes == ()
     cut = with_frames(chart, 60)
     assert cut.camera.frames == 60 and cut.resolved["camera"]["frames"] == 60
     assert cut.measure.start_frame == 0  # 61 is beyond 60 frames
     assert cut.measure.reference_off_frames == [1, 28]  # still inside
     assert cut.measure.reference_on_frames == [31, 58]
+    assert (
+        len(cut.notes) == 1
+        and "measure.start_frame 61 is after the last frame (59)" in (cut.notes[0])
+    )
     cut = with_frames(chart, 40)
+    assert cut.measure.reference_on_frames == [31, 40]  # begins inside: cut at the last frame
+    assert (
+        "measure.reference_on_frames [31, 58] ends after the last frame: cut to [31, 40]"
+        in (cut.notes[0])
+    )
+    cut = with_frames(chart, 30)
     assert cut.measure.reference_on_frames is None
     assert "reference_on_frames" not in cut.resolved["measure"]  # absent, as in any scene
-    assert with_frames(chart, 1000).camera.frames == 300
+    more = with_frames(chart, 1000)  # the lights are defined at all times: the video goes on
+    assert more.camera.frames == 1000 and more.measure == chart.measure
+    assert more.notes[0].startswith("rendering 1000 frames, more than the scene's 300")
 
 
 # -- the chart -------------------------------------------------------------------------------------

@@ -277,9 +277,19 @@ def test_csv_errors_name_file_and_line(tmp_path, body, line, message):
 
 
 def test_csv_too_few_samples_names_the_file(tmp_path):
-    path = _write(tmp_path, "wl,v\n500,1\n510,1\n520,1\n530,1\n")
-    with pytest.raises(ParameterError, match=re.escape(f"{path}: needs at least 5 samples, got 4")):
+    path = _write(tmp_path, "wl,v\n500,1\n510,1\n")
+    with pytest.raises(ParameterError, match=re.escape(f"{path}: needs at least 3 samples, got 2")):
         spectrum({"csv": "curve.csv"}, base=tmp_path)
+
+
+def test_csv_of_three_rows_is_a_triangle(tmp_path):
+    """Three rows are the smallest curve with a peak (the README's minimum): a triangle, read by
+    linear interpolation, 0 outside 500-600 nm, 1 at 550 nm, 0.5 at 525 and 575 nm."""
+    _write(tmp_path, "wl,v\n500,0\n550,1\n600,0\n")
+    got = spectrum({"csv": "curve.csv"}, base=tmp_path)
+    assert got[W == 550][0] == 1.0
+    assert got[W == 525][0] == pytest.approx(0.5) and got[W == 575][0] == pytest.approx(0.5)
+    assert np.all(got[(W < 500) | (W > 600)] == 0)
 
 
 def test_csv_missing_file_is_an_input_error(tmp_path):

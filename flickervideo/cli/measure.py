@@ -17,7 +17,8 @@ HELP = "measure FMI, FDI and MMP on ROIs of frames or a video"
 DESCRIPTION = (
     "Measure the P2020 flicker metrics on ROIs: of a render folder (its EXR frames and "
     "rois.json), an EXR/PNG/TIFF sequence (a folder or a glob pattern) or a video file (MP4, MKV, "
-    "AVI, ...). The ROI signal of a frame is its mean."
+    "AVI, ...). The ROI signal of a frame is its mean; a display-encoded video is decoded to "
+    "linear light first (--linearize)."
 )
 
 
@@ -29,6 +30,8 @@ def _defaults() -> dict[str, Any]:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
+    from ..measure import DEFAULT_LINEARIZE, LINEARIZE_CHOICES
+
     d = _defaults()
     p.add_argument("input", metavar="INPUT", help="render folder, image folder/pattern or video")
     p.add_argument(
@@ -42,6 +45,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--channel",
         default=None,
         help="channel: Y (default; BT.601 luma of colour video), R, G, B, or an EXR channel name",
+    )
+    p.add_argument(
+        "--linearize",
+        default=DEFAULT_LINEARIZE,
+        metavar="CURVE",
+        help=f"decode display-encoded codes to linear light, pixel by pixel, before the ROI "
+        f"means: one of {', '.join(LINEARIZE_CHOICES)} (default: {DEFAULT_LINEARIZE}, by the "
+        "video's transfer tag: the project's MP4 is tagged sRGB; none: the codes as they are)",
     )
     p.add_argument(
         "--start-frame",
@@ -75,8 +86,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--saturation-level",
         type=float,
         default=None,
-        help="pixel value at which an ROI counts as saturated (default: the code maximum of "
-        "integer input)",
+        help="pixel value at which an ROI counts as saturated, in the values measured (after "
+        "--linearize: 1 = the code maximum) (default: the code maximum of integer input)",
     )
     add_metric(p, "on each ROI's series, in metrics.json")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON on stdout")
@@ -87,13 +98,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Measure; print the table (or JSON) and the folder written."""
-    from ..io.rois import ROI_DEFAULT_KEYS
+    from ..io.rois import ROI_DEFAULT_KEYS, read_roi_notes
     from ..measure import measure, open_measurement, write_measure_report
 
     # the options that override what the ROI file (a render's) says, and the saturation level
     overrides = {k: getattr(args, k) for k in (*ROI_DEFAULT_KEYS, "saturation_level")}
     src, rois, opts = open_measurement(
-        args.input, rois_path=args.rois, channel=args.channel, overrides=overrides
+        args.input,
+        rois_path=args.rois,
+        channel=args.channel,
+        linearize=args.linearize,
+        overrides=overrides,
     )
     name = Path(args.input.rstrip("/")).name or "input"
     for ch in "*?[":
@@ -104,6 +119,10 @@ def run(args: argparse.Namespace) -> int:
         src.n_frames or 0, label=f"measure {name}", unit="frame", enabled=not quiet
     ) as bar:
         result = measure(src, rois, opts, progress=bar.update, metrics=args.metric)
+    # what the render said about its measurement settings (a shortened render) comes first
+    said = read_roi_notes(_rois_path(args))
+    if said:
+        result = dataclasses.replace(result, notes=[f"render: {n}" for n in said] + result.notes)
     write_measure_report(result, src, out, overwrite=args.overwrite, command=args.command_line)
     if args.json:
         references = {
@@ -114,10 +133,23 @@ def run(args: argparse.Namespace) -> int:
                          indent=2))  # fmt: skip
         return 0
     _print_table(result.rois)
+    _print_references(result.source)
     for note in result.notes:
         print(f"note: {note}")
     print(f"wrote {out}/ (timeseries.csv, metrics.json, timeseries.png, metrics.png, rois.png)")
     return 0
+
+
+def _rois_path(args: argparse.Namespace) -> Path:
+    """The ROI file measured: ``--rois``, or the render folder's ``rois.json``."""
+    return Path(args.rois) if args.rois else Path(args.input) / "rois.json"
+
+
+def _print_references(source: dict[str, Any]) -> None:
+    """The references the FDI and MMP columns used, named as metrics.json names them."""
+    off = source["x_ref_off"]
+    print(f"FDI: X_ref,off = {off}" if off else "FDI: not computed (no off reference)")
+    print(f"MMP: X_ref,on = {source['x_ref_on']}")
 
 
 def _print_table(rois: list[dict[str, object]]) -> None:

@@ -26,7 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         nargs="?",
         default=None,
         metavar="SCENE",
-        help="scene file (default: the packaged scenes/p2020_chart.yaml)",
+        help="scene file, or a shipped scene's name (flickervideo scenes lists them; default: "
+        "p2020_chart)",
     )
     add_output(p, None, "outputs/<scene name>")
     p.add_argument(
@@ -37,7 +38,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="what to write: exr, mp4, mkv (default: the scene's output.formats)",
     )
     p.add_argument(
-        "--frames", type=int, default=None, metavar="N", help="render only the first N frames"
+        "--frames",
+        type=int,
+        default=None,
+        metavar="N",
+        help="render N frames instead of the scene's: the first N, or more than it has (the "
+        "video goes on); the measurement stretches are kept where they fit, and what changed "
+        "is said on stderr and in run.json's notes",
     )
     add_metric(p, "on each ROI's exact series, in run.json's ground truth")
     add_overwrite(p, "a render")
@@ -53,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     if args.frames is not None:
         scene = with_frames(scene, args.frames)
+        for note in scene.notes:
+            print(f"flickervideo: note: {note}", file=sys.stderr)
     out = Path(args.output) if args.output else Path("outputs") / scene.name
     label = f"render {scene.name}"
     with Progress(scene.camera.frames, label=label, unit="frame", enabled=not args.quiet) as bar:

@@ -4,27 +4,37 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import InputError
+
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 HELP = "check a scene or sweep file"
 DESCRIPTION = (
     "Check a scene file, or a sweep file (one with axes: or sample:); print a summary, or the "
-    "first error with its line and key path."
+    "first error with its line and key path. FILE may be the name of a shipped scene or sweep "
+    "(flickervideo scenes lists the scenes)."
 )
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
-    p.add_argument("scene", metavar="FILE")
+    p.add_argument("scene", metavar="FILE", help="scene or sweep file, or a shipped one's name")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Load the scene or sweep; print what it is."""
-    from ..scene import load_scene
+    from pathlib import Path
 
-    if _is_sweep(args.scene):
-        return _validate_sweep(args.scene)
+    from ..scene import load_scene, shipped_scene
+
+    if Path(args.scene).exists():
+        if _is_sweep(args.scene):
+            return _validate_sweep(args.scene)
+    elif shipped_scene(args.scene) is None and Path(args.scene).parent == Path("."):
+        if _shipped_sweep(args.scene):
+            return _validate_sweep(args.scene)  # load_sweep finds shipped sweeps by name
+        raise _not_found(args.scene)
     scene = load_scene(args.scene)
     cam = scene.camera
     print(
@@ -33,6 +43,32 @@ def run(args: argparse.Namespace) -> int:
         f"{cam.line_time_us:.4g} us; {len(scene.lights)} lights, {len(scene.rois)} ROIs"
     )
     return 0
+
+
+def _not_found(name: str) -> InputError:
+    """The error for a name that is no file, shipped scene or shipped sweep: the nearest one."""
+    from pathlib import Path
+
+    from .._checks import nearest
+    from ..scene import shipped_scenes
+    from ..sweep.load import SHIPPED
+
+    scenes = [s.name for s in shipped_scenes()]
+    sweeps = sorted(p.stem for p in SHIPPED.glob("*.yaml"))
+    hint = nearest(Path(name).name.removesuffix(".yaml"), scenes + sweeps)
+    what = "shipped scene" if hint in scenes else "shipped sweep"
+    tail = f"; did you mean the {what} {hint!r}?" if hint else ""
+    return InputError(
+        f"{name}: scene file not found, nor a shipped scene or sweep of that name{tail} "
+        f"(`flickervideo scenes` lists the shipped scenes; shipped sweeps: {', '.join(sweeps)})"
+    )
+
+
+def _shipped_sweep(name: str) -> bool:
+    """Whether ``name`` names a shipped sweep (``lfm_map``)."""
+    from ..sweep.load import shipped_sweep
+
+    return shipped_sweep(name).is_file()
 
 
 def _is_sweep(path: str) -> bool:

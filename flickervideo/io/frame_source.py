@@ -58,9 +58,14 @@ class FrameSource(abc.ABC):
     attributes : dict
         The first frame's EXR header attributes (empty for other kinds): a render records its
         CFA pattern and the saturation of each raw exposure there.
+    transfer_tag : str or None
+        The transfer characteristics a video stream is tagged with, by PyAV's name in lower case
+        (``"iec61966_2_1"`` is sRGB, ``"bt709"``, ``"linear"``, ``"unspecified"``, ...); None
+        for frames whose files carry no such tag here (EXR, PNG and TIFF as OpenCV reads them).
     """
 
     attributes: dict[str, Any] = {}  # noqa: RUF012 - replaced per instance, never mutated
+    transfer_tag: str | None = None
 
     kind: str
     path: Path
@@ -125,10 +130,18 @@ class FrameSource(abc.ABC):
 
 
 def pick_channel(channel: Any, available: tuple[str, ...], default: str, where: str) -> str:
-    """``channel`` if ``available`` has it, ``default`` for None; the error names ``where``."""
+    """``channel`` if ``available`` has it, ``default`` for None; the error names ``where``.
+
+    A single plane is named as such (``the input has one plane, 'Y'``), not as a one-item list.
+    """
     if channel is None:
         return default
     if not isinstance(channel, str) or channel not in available:
+        if len(available) == 1:
+            raise ParameterError(
+                f"channel {show(channel)} is invalid for {where}: the input has one plane, "
+                f"{available[0]!r}, so the channel must be {available[0]!r} (or left out)"
+            )
         listed = ", ".join(repr(c) for c in available)
         raise ParameterError(
             f"channel {show(channel)} is invalid for {where}, it must be one of ({listed})"

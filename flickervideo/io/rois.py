@@ -1,6 +1,7 @@
 """ROI files: the JSON that ``measure`` reads and a render writes (``rois.json``).
 
-Exports :func:`read_rois` and :data:`ROI_DEFAULT_KEYS`. The file is either a JSON list of ROIs,
+Exports :func:`read_rois`, :func:`read_roi_notes` and :data:`ROI_DEFAULT_KEYS`. The file is
+either a JSON list of ROIs,
 ``[{"name": "led", "x": 10, "y": 20, "width": 30, "height": 40}, ...]`` (integer pixels, the
 region ``frame[y:y+height, x:x+width]``), or an object ``{"rois": [...], ...}`` whose other keys
 are measurement defaults a render records for its scene: ``start_frame``,
@@ -18,7 +19,7 @@ from typing import Any
 from ..errors import InputError, ParameterError
 from ..metrics.roi import ROI
 
-__all__ = ["ROI_DEFAULT_KEYS", "read_rois"]
+__all__ = ["ROI_DEFAULT_KEYS", "read_roi_notes", "read_rois"]
 
 #: Measurement defaults an ROI file may carry beside its ROIs.
 ROI_DEFAULT_KEYS = (
@@ -30,7 +31,7 @@ ROI_DEFAULT_KEYS = (
     "threshold",
     "delta",
 )
-_IGNORED = ("source", "scene")
+_IGNORED = ("source", "scene", "notes")  # read by read_roi_notes, not defaults
 
 
 def read_rois(path: str | os.PathLike[str]) -> tuple[tuple[ROI, ...], dict[str, Any]]:
@@ -86,3 +87,18 @@ def read_rois(path: str | os.PathLike[str]) -> tuple[tuple[ROI, ...], dict[str, 
         except ParameterError as exc:
             raise InputError(f"{p}: {label}: {exc}") from None
     return tuple(rois), defaults
+
+
+def read_roi_notes(path: str | os.PathLike[str]) -> list[str]:
+    """The ``notes`` of an ROI file (a render's ``rois.json``); [] for a file without any.
+
+    Call it on a file :func:`read_rois` has read: a file it cannot read gives [].
+    """
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    notes = data.get("notes") if isinstance(data, dict) else None
+    if not isinstance(notes, list):
+        return []
+    return [str(n) for n in notes]

@@ -2,7 +2,9 @@
 
 Exports :func:`read_video`, :class:`VideoReader`, :class:`VideoInfo` and :class:`VideoSource`
 (the :class:`~flickervideo.io.frame_source.FrameSource` of a video file). Frames are decoded one
-at a time; Y'CbCr is converted with the stream's own matrix and range.
+at a time; Y'CbCr is converted with the stream's own matrix and range. The stream's transfer
+tag is read (:attr:`VideoInfo.transfer`, ``VideoSource.transfer_tag``) but not applied: the
+frames are the decoded code values, and ``measure`` decides whether to linearize them.
 
 References
 ----------
@@ -20,6 +22,7 @@ from typing import Any
 import av
 import av.error
 import numpy.typing as npt
+from av.video.reformatter import ColorTrc
 
 from .._checks import validate_choice
 from ..errors import InputError
@@ -49,6 +52,12 @@ class VideoInfo:
         Number of frames if the container records it (MP4, AVI), None if not (Matroska).
     pix_fmt : str
         FFmpeg's pixel format of the decoded frames (``"yuv420p"``, ``"gray16le"``, ...).
+    transfer : str
+        The stream's transfer characteristics tag (ITU-T H.273 ``TransferCharacteristics``, as
+        the codec context's ``color_trc``), by PyAV's :class:`~av.video.reformatter.ColorTrc`
+        name in lower case: ``"iec61966_2_1"`` (sRGB), ``"bt709"``, ``"gamma22"``,
+        ``"linear"``, ...; ``"unspecified"`` when the stream does not say (or says a reserved
+        value).
     """
 
     path: Path
@@ -58,6 +67,7 @@ class VideoInfo:
     fps: float | None
     frames: int | None
     pix_fmt: str
+    transfer: str = "unspecified"
 
 
 class VideoReader:
@@ -112,6 +122,14 @@ def _frame_array(vf: av.VideoFrame, layout: str) -> npt.NDArray[Any]:
     if vf.format.name == layout:
         return vf.to_ndarray()
     return vf.to_ndarray(format=layout, src_color_range=vf.color_range)
+
+
+def _transfer_name(code: int | None) -> str:
+    """PyAV's name of a ``color_trc`` code, lower case; reserved or unknown codes: unspecified."""
+    try:
+        return ColorTrc(int(code or 0)).name.lower()
+    except ValueError:  # 0 and 3 are reserved in H.273; PyAV's enum has no name for them
+        return "unspecified"
 
 
 def pix_fmt_bits(pix_fmt: str) -> int:
@@ -172,6 +190,7 @@ def read_video(path: PathLike, *, format: str | None = None) -> VideoReader:
                 fps=float(rate) if rate else None,
                 frames=int(stream.frames) if stream.frames else None,
                 pix_fmt=pix_fmt,
+                transfer=_transfer_name(ctx.color_trc),
             )
     except (av.error.FFmpegError, OSError) as exc:
         if isinstance(exc, InputError):
@@ -192,6 +211,7 @@ class VideoSource(FrameSource):
         self.names = None
         info = read_video(path).info
         self.info = info
+        self.transfer_tag = info.transfer
         grey = is_grey(info.pix_fmt)
         deep = pix_fmt_bits(info.pix_fmt) > 8
         if grey:

@@ -7,7 +7,10 @@ sampling) and ``mean()``; see :class:`Light`.
 - :class:`RectifiedAC`: full- or half-wave rectified mains with leading/trailing dimming;
 - :class:`Constant`, :class:`Tabulated` (a measured waveform), :class:`Sum`, :class:`Scaled`,
   :class:`Schedule` (segments in time), :class:`Blink` (on/off envelope over a carrier);
-- :func:`from_dict` builds any of them from plain data.
+- :func:`from_dict` builds any of them from plain data;
+- :func:`pieces` and :func:`fundamentals` (:mod:`~flickervideo.light.segments`): the stretches
+  of a time span over which a light follows one model (a schedule's segments), and their
+  fundamentals.
 
 ``PWM``, ``RectifiedAC``, ``Constant`` and ``Scaled`` also take arrays for their numeric
 parameters: one object is then a batch of lights, evaluated in one set of array operations
@@ -20,6 +23,7 @@ from .combine import Blink, Scaled, Schedule, Sum
 from .constant import Constant
 from .pwm import EDGES, PWM
 from .registry import KINDS, from_dict
+from .segments import fundamentals, pieces
 from .tabulated import Tabulated
 
 __all__ = [
@@ -38,4 +42,6 @@ __all__ = [
     "Sum",
     "Tabulated",
     "from_dict",
+    "fundamentals",
+    "pieces",
 ]

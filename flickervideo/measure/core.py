@@ -29,6 +29,7 @@ from ..metrics import (
 )
 from ..metrics.roi import ROI, ROISeries, region_stats
 from ..sensor.cfa import CFA
+from .encoding import MeasuredSource
 from .options import MeasureOptions, check_frames
 
 __all__ = ["MeasureResult", "measure"]
@@ -140,6 +141,7 @@ def _references(
 
 
 def _notes(
+    src: MeasuredSource,
     off: Reference | None,
     on: Reference,
     level: float | None,
@@ -147,8 +149,8 @@ def _notes(
     x: npt.NDArray[np.float64],
     items: Sequence[_Item],
 ) -> list[str]:
-    """What the reader of the numbers must know: missing references, unchecked saturation, ..."""
-    notes = []
+    """What the reader of the numbers must know: what the values are, missing references, ..."""
+    notes = list(src.notes)
     if off is None:
         notes.append(
             "FDI not computed: no off reference (give --reference-off-frames A:B or "
@@ -156,7 +158,9 @@ def _notes(
         )
     if on.kind == "segment_mean":
         notes.append("MMP uses the segment mean as X_ref,on (no on reference given)")
-    if level is None and not raw:
+    if level is None and not raw and src.clip_free:
+        notes.append(f"not saturated: {src.clip_free}")
+    elif level is None and not raw:
         notes.append(
             "saturation not checked: no saturation level for float input (give --saturation-level)"
         )
@@ -248,10 +252,17 @@ def _saturation(
     flags: npt.NDArray[np.bool_],
     level: float | None,
     raw: dict[str, float],
+    clip_free: bool,
 ) -> None:
-    """Flag a series that reaches the saturation level, and each raw exposure that does."""
+    """Flag a series that reaches the saturation level, and each raw exposure that does.
+
+    ``clip_free``: the input cannot clip (a render's au video, whose code maximum is the largest
+    signal of its scene), so no series is saturated.
+    """
     if level is not None:
         entry["saturated"] = bool(np.any(maxima >= level))
+    elif clip_free:
+        entry["saturated"] = False
     if raw:
         entry["raw_saturated"] = {c: bool(np.any(flags[:, i])) for i, c in enumerate(raw)}
         entry["raw_saturated_fraction"] = {
@@ -272,6 +283,10 @@ def measure(
 ) -> MeasureResult:
     """Read the frames, take the ROI means and compute FMI, FDI and MMP per ROI.
 
+    The frames are read through :class:`~flickervideo.measure.encoding.MeasuredSource`: a
+    display-encoded video is decoded to linear light by its transfer tag unless ``src`` already
+    is one (:func:`~flickervideo.measure.open_measurement`'s ``linearize``).
+
     On a raw mosaic channel of a physical render (``raw.e0``, ``hdr``, ... with the CFA in the
     frames' header) each ROI is measured per CFA plane (``led/R``, ``led/Gr``, ...), unless
     ``per_plane`` is False. For every render with raw exposures, each ROI is also flagged when
@@ -284,6 +299,8 @@ def measure(
         When the input has fewer frames than the options need (start frame, reference
         stretches), naming the option.
     """
+    if not isinstance(src, MeasuredSource):
+        src = MeasuredSource(src)
     check_frames(options, src.n_frames, str(src.path))
     extra = [get_metric(m) for m in metrics]  # an unknown metric fails before any frame is read
     per_plane = _per_plane(src, per_plane)
@@ -296,19 +313,21 @@ def measure(
     x = means[start:]
     off, on = _references(means, items, options)
     level = options.saturation_level
+    clip_free = level is None and src.channel not in raw and src.clip_free is not None
     if level is None:
-        level = raw.get(src.channel, src.saturation_level)
+        level = None if clip_free else raw.get(src.channel, src.saturation_level)
     values = _metric_values(x, off, on, options, src.fps, extra)
     out = []
     for j, it in enumerate(items):
         entry = _entry(it, x[:, j])
         _fill(entry, j, dict(values), off, on)
-        _saturation(entry, maxima[start:, j], raw_sat[start:, j, :], level, raw)
+        _saturation(entry, maxima[start:, j], raw_sat[start:, j, :], level, raw, clip_free)
         out.append(entry)
     source = {
         "input": str(src.path),
         "kind": src.kind,
         "channel": src.channel,
+        **src.describe(),
         "per_plane": per_plane,
         "frames": n,
         "fps": src.fps,
@@ -319,6 +338,6 @@ def measure(
         "x_ref_off": None if off is None else off.source,
         "x_ref_on": on.source,
     }
-    notes = _notes(off, on, level, raw, x, items)
+    notes = _notes(src, off, on, level, raw, x, items)
     series = ROISeries(tuple(rois), means, maxima)
     return MeasureResult(source, replace(options, saturation_level=level), series, out, notes)

@@ -13,10 +13,10 @@ from typing import Any
 
 from .._checks import check_non_negative
 from ..errors import InputError, ParameterError
-from ..io.frame_source import FrameSource
 from ..io.frames import open_frames
 from ..io.rois import read_rois
 from ..metrics.roi import ROI, check_rois
+from .encoding import DEFAULT_LINEARIZE, MeasuredSource
 
 __all__ = ["MeasureOptions", "check_frames", "open_measurement"]
 
@@ -80,14 +80,17 @@ def open_measurement(
     *,
     rois_path: str | os.PathLike[str] | None = None,
     channel: str | None = None,
+    linearize: str = DEFAULT_LINEARIZE,
     overrides: dict[str, Any] | None = None,
-) -> tuple[FrameSource, tuple[ROI, ...], MeasureOptions]:
+) -> tuple[MeasuredSource, tuple[ROI, ...], MeasureOptions]:
     """Open the input, find its ROIs and merge the ROI file's defaults with ``overrides``.
 
     A render folder brings its own ``rois.json`` (with its scene's measurement defaults); any
     other input needs ``rois_path``. Keys of ``overrides`` that are None are ignored.
+    ``linearize`` (``"auto"``, ``"srgb"``, ``"bt709"``, ``"gamma:G"``, ``"none"``) says how
+    the input's codes are decoded to linear light (:mod:`~flickervideo.measure.encoding`).
     """
-    src = open_frames(input_path, channel=channel)
+    src = MeasuredSource(open_frames(input_path, channel=channel), linearize=linearize)
     p = Path(input_path)
     if rois_path is None:
         if p.is_dir() and (p / "rois.json").is_file():

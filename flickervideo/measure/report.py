@@ -1,7 +1,8 @@
 """The measurement's output folder: the series, the metrics and figures a person can look at.
 
 Exports :data:`MARKER` and :func:`write_measure_report`: ``timeseries.csv`` (frame x ROI),
-``metrics.json`` (per ROI: the metrics, the references used, saturation, dominant frequency),
+``metrics.json`` (per ROI: the metrics, the references used, saturation, dominant frequency; for
+the input: what its values are, its transfer tag and the curve it was linearized with),
 and the figures ``timeseries.png``, ``metrics.png`` and ``rois.png``; the folder appears whole
 or not at all.
 """

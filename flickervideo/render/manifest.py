@@ -4,7 +4,9 @@ Exports :class:`ManifestWriter`. It receives every frame's exact ROI means like 
 receives its planes, and on :meth:`~ManifestWriter.close` writes the records; each part of
 ``run.json`` comes from the stage that knows it: the resolved scene, the camera's timing, each
 writer's description of its output, the imaging's signal unit and own sections, the ground
-truth of every ROI with the metrics of its exact series.
+truth of every ROI with the metrics of its exact series, and ``notes``: what the scene changed
+from its file (a shortened render's measurement settings, also in ``rois.json``, where
+``measure`` finds them) and ROIs without a single frequency.
 """
 
 from __future__ import annotations
@@ -77,6 +79,8 @@ class ManifestWriter(Writer):
         """Write ``rois.json``, ``run.json`` and ``groundtruth.csv``."""
         folder = self._write_plan.folder
         scene = self.plan.scene
+        # the scene's changes (a shortened render's measurement settings) travel to measure
+        notes = {"notes": list(scene.notes)} if scene.notes else {}
         write_json(
             folder / "rois.json",
             {
@@ -84,6 +88,7 @@ class ManifestWriter(Writer):
                 **scene.measure.model_dump(),
                 "source": "flickervideo render",
                 "scene": scene.name,
+                **notes,
             },
         )
         write_json(folder / MARKER, self.record())
@@ -114,9 +119,17 @@ class ManifestWriter(Writer):
                 "rois": self._truth_entries(),
                 "series": f"groundtruth.csv: exact ROI mean per frame ({imaging.unit}, float64)",
             },
+            "notes": self.notes,
             **provenance(command=self.command),
             **imaging.record(),
         }
+
+    @property
+    def notes(self) -> list[str]:
+        """What a reader of the record must know: the scene's changes, the ROIs' frequencies."""
+        entries = self.truth.entries
+        freq = [entries[n]["frequency_note"] for n in self.truth.names]
+        return [*self.plan.scene.notes, *(n for n in freq if n)]
 
     def _timing(self) -> dict[str, Any]:
         cam = self.plan.scene.camera

@@ -4,7 +4,11 @@ Exports :class:`RoiTruth` and :func:`roi_ground_truth`. The mean of an ROI in fr
 sum over sources and rows of H[s, k, r] x w[s, r] / area, where w[s, r] sums source s's weight
 over the ROI's columns in row r: exact, and computed from the row integrals that make the frame.
 Per ROI it also records the light with most weight in it, that light's share, its fundamental
-and the apparent (beat) frequency at the frame rate, and the time-averaged signal.
+and the apparent (beat) frequency at the frame rate, and the time-averaged signal. The
+frequencies are those of the segment the ROI is measured on: the light over the measured
+stretch (its rows' exposures from ``measure.start_frame`` to the last frame), a schedule's
+segment even when the whole schedule has no period; a stretch over segments of different
+frequencies has none (None, and a note says why).
 """
 
 from __future__ import annotations
@@ -15,11 +19,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..light.segments import fundamentals
 from ..metrics import apparent_frequency
 from ..metrics.roi import ROI
 from .plan import RenderPlan
 
-__all__ = ["RoiTruth", "roi_ground_truth", "roi_row_weights"]
+__all__ = ["RoiTruth", "measured_span", "roi_ground_truth", "roi_row_weights"]
 
 
 def roi_row_weights(plan: RenderPlan, roi: ROI) -> npt.NDArray[np.float64]:
@@ -42,7 +47,8 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
     Each entry holds ``weights`` (S, R) (the exact mean of a frame is ``sum(h * weights) /
     area``), ``area``, the time-averaged signal ``mean_au`` (exposure x each source's time
     average x its mean weight in the ROI), ``main_source`` (the light with most weight) and its
-    ``main_source_share``, ``fundamental_hz`` and ``apparent_frequency_hz``.
+    ``main_source_share``, ``fundamental_hz`` and ``apparent_frequency_hz`` of the main source
+    over the measured stretch, and ``frequency_note`` (None, or why there is no frequency).
     """
     cam = plan.scene.camera
     means = np.array([src.mean() for src in plan.sources])
@@ -53,7 +59,7 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
         share = w.sum(axis=1) / area  # mean weight of each source in the ROI
         lights = share[1:]
         main = int(np.argmax(lights)) + 1 if lights.size and np.max(lights) > 0 else 0
-        f0 = plan.sources[main].fundamental_hz
+        f0, note = _measured_fundamental(plan, roi, main)
         out[roi.name] = {
             "weights": w,
             "area": area,
@@ -64,8 +70,43 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
             "apparent_frequency_hz": None
             if f0 is None
             else float(apparent_frequency(f0, fps=cam.fps)),
+            "frequency_note": note,
         }
     return out
+
+
+def measured_span(plan: RenderPlan, roi: ROI) -> tuple[float, float]:
+    """(start, end) s of an ROI's measured stretch.
+
+    The span of its rows' exposure windows (every exposure) from ``measure.start_frame`` to the
+    last frame.
+    """
+    cam = plan.scene.camera
+    ys, _ = roi.slices
+    frames = [plan.scene.measure.start_frame, cam.frames - 1]
+    t0, t1 = cam.timing().windows(frames, [ys.start, ys.stop - 1])
+    return float(t0.min()), float(t1.max())
+
+
+def _measured_fundamental(
+    plan: RenderPlan, roi: ROI, source: int
+) -> tuple[float | None, str | None]:
+    """The fundamental (Hz) of ``source`` over the ROI's measured stretch, and a note if none.
+
+    One frequency when every segment the stretch touches has the same one; None (no note) for
+    a light that is not periodic there; None and a note for segments of different frequencies.
+    """
+    a, b = measured_span(plan, roi)
+    fs = fundamentals(plan.sources[source], a, b)
+    if len(set(fs)) == 1:
+        return fs[0], None
+    start, last = plan.scene.measure.start_frame, plan.scene.camera.frames - 1
+    shown = ", ".join("none (not periodic)" if f is None else f"{f:g} Hz" for f in fs)
+    return None, (
+        f"ROI {roi.name!r}: no fundamental or apparent frequency: its measured stretch (frames "
+        f"{start}-{last}, {a:.6g} s to {b:.6g} s) spans {len(fs)} segments of "
+        f"{plan.names[source]!r} with fundamentals {shown}"
+    )
 
 
 @dataclass(frozen=True)

@@ -7,12 +7,15 @@ parameters, spectra); it knows nothing of rendering.
   default and documentation; :func:`json_schema` writes it as a JSON Schema;
 - :func:`load_scene`, :func:`scene_from_dict`, :func:`with_frames`: YAML (safely, with the line
   of every key) to a :class:`Scene`, errors as ``file:line: key.path: message``;
-- :mod:`~flickervideo.scene.build`: what the keys mean together, and the resolved file.
+- :mod:`~flickervideo.scene.build`: what the keys mean together, and the resolved file;
+- :func:`shipped_scenes`, :func:`scene_path` (:mod:`~flickervideo.scene.shipped`): the scenes
+  shipped in the package, found by name.
 """
 
 from .load import DEFAULT_SCENE, default_scene_path, load_scene, scene_from_dict, with_frames
 from .model import ROI, Background, Camera, LightPatch, Scene, Sensor
 from .schema import json_schema
+from .shipped import ShippedScene, scene_path, shipped_scene, shipped_scenes
 from .spec import SceneFile
 
 __all__ = [
@@ -24,9 +27,13 @@ __all__ = [
     "Scene",
     "SceneFile",
     "Sensor",
+    "ShippedScene",
     "default_scene_path",
     "json_schema",
     "load_scene",
     "scene_from_dict",
+    "scene_path",
+    "shipped_scene",
+    "shipped_scenes",
     "with_frames",
 ]

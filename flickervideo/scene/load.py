@@ -9,8 +9,8 @@ refusal is one line, ``chart.yaml:14: lights[2].source.duty_cycle: must be in (0
 
 from __future__ import annotations
 
+import dataclasses
 import os
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +20,7 @@ from ..errors import ParameterError, SceneError
 from .build import build_scene
 from .messages import validation_message
 from .model import Scene
+from .shipped import SHIPPED, scene_path
 from .spec import SceneFile
 from .yaml_source import Where, read_yaml
 
@@ -31,7 +32,7 @@ DEFAULT_SCENE = "p2020_chart.yaml"
 
 def default_scene_path() -> Path:
     """Path of the default scene shipped with the package (``scenes/p2020_chart.yaml``)."""
-    return Path(str(resources.files("flickervideo") / "scenes" / DEFAULT_SCENE))
+    return SHIPPED / DEFAULT_SCENE
 
 
 def load_scene(path: str | os.PathLike[str] | None = None) -> Scene:
@@ -40,7 +41,9 @@ def load_scene(path: str | os.PathLike[str] | None = None) -> Scene:
     Parameters
     ----------
     path : path-like, optional
-        The YAML file; default the packaged ``p2020_chart.yaml``.
+        The YAML file, or the name of a shipped scene (``banding_ac50``) when no such file
+        exists (:func:`~flickervideo.scene.shipped.scene_path`); default the packaged
+        ``p2020_chart.yaml``.
 
     Returns
     -------
@@ -52,9 +55,10 @@ def load_scene(path: str | os.PathLike[str] | None = None) -> Scene:
         For YAML syntax errors (with the line and column) and schema or meaning errors (with
         the line and the key path).
     InputError
-        When the file (or a file it names) cannot be read.
+        When the file (or a file it names) cannot be read, or is neither a file nor a shipped
+        scene (the message names the nearest shipped scene).
     """
-    p = default_scene_path() if path is None else Path(path)
+    p = default_scene_path() if path is None else scene_path(path)
     data, where = read_yaml(p)
     if not isinstance(data, dict):
         raise SceneError(
@@ -83,21 +87,72 @@ def _build(data: Any, where: Where, *, base: Path, default_name: str, path: Path
 
 
 def with_frames(scene: Scene, frames: int) -> Scene:
-    """The scene with its camera cut to the first ``frames`` frames (``render --frames``).
+    """The scene rendered for ``frames`` frames instead of its own (``render --frames N``).
 
-    Measurement stretches that no longer fit are dropped (the start frame goes back to 0).
+    Fewer frames are the scene's first ``frames``; its measurement stretches are kept where
+    they fit: a reference stretch (``measure.reference_off_frames``, ``reference_on_frames``)
+    that begins before the cut and ends after it is cut there, one that begins after it is
+    dropped, and a ``measure.start_frame`` after the last frame goes back to 0. More frames
+    than the scene's continue its video (its lights are defined at all times) with its settings
+    unchanged. Any such change is said, in one line, in the returned scene's ``notes``, which a
+    render records (``run.json``, and ``rois.json`` for ``measure``).
+
+    Parameters
+    ----------
+    scene : Scene
+    frames : int
+        The number of frames, >= 1.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    ParameterError
+        When ``frames`` is not an integer >= 1.
     """
-    if not isinstance(frames, int) or frames < 1:
+    if not isinstance(frames, int) or isinstance(frames, bool) or frames < 1:
         raise ParameterError(f"frames must be an integer >= 1, got {frames!r}")
-    n = min(frames, scene.camera.frames)
     data = scene.resolved  # a fresh copy: the resolved file, which builds the same scene
-    data = dict(data, camera=dict(data["camera"], frames=n), measure=dict(data["measure"]))
-    m = data["measure"]
-    if m["start_frame"] >= n:
-        m["start_frame"] = 0
-    for key in ("reference_off_frames", "reference_on_frames"):
-        if m.get(key) is not None and m[key][1] > n:
-            del m[key]
-    return _build(
+    data = dict(data, camera=dict(data["camera"], frames=frames), measure=dict(data["measure"]))
+    changes = _fit_measure(data["measure"], frames)
+    had = scene.camera.frames
+    note = None
+    if frames > had:
+        note = (
+            f"rendering {frames} frames, more than the scene's {had} (camera.frames): its "
+            "video goes on past its end (the lights are defined at all times); the measurement "
+            "settings are unchanged"
+        )
+    elif changes:
+        note = f"rendering {frames} of the scene's {had} frames: " + "; ".join(changes)
+    built = _build(
         data, Where(None, data), base=scene.base, default_name=scene.name, path=scene.path
     )
+    notes = (*scene.notes, note) if note else scene.notes
+    return dataclasses.replace(built, notes=notes)
+
+
+def _fit_measure(m: dict[str, Any], n: int) -> list[str]:
+    """Fit the measurement settings ``m`` (changed in place) to ``n`` frames; say what changed."""
+    changes = []
+    start = m["start_frame"]
+    if start >= n:
+        m["start_frame"] = 0
+        changes.append(
+            f"measure.start_frame {start} is after the last frame ({n - 1}): set to 0, so the "
+            f"metrics are taken over frames 0-{n - 1}, not over the scene's measured stretch "
+            f"(frames {start} on)"
+        )
+    for key in ("reference_off_frames", "reference_on_frames"):
+        ab = m.get(key)
+        if ab is None or ab[1] <= n:
+            continue
+        if ab[0] < n:
+            m[key] = [ab[0], n]
+            changes.append(f"measure.{key} {ab} ends after the last frame: cut to {m[key]}")
+        else:
+            del m[key]
+            changes.append(f"measure.{key} {ab} begins after the last frame: dropped")
+    return changes

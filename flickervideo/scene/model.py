@@ -124,7 +124,9 @@ class Scene:
     ``spec`` is the scene file resolved (every default filled in, derived values such as the
     line time and the default ROIs written out); ``resolved`` is its plain data, what
     ``run.json`` records. ``base`` is the folder relative file names resolve against, ``path``
-    the file (``None`` for a scene built in code).
+    the file (``None`` for a scene built in code). ``notes`` say what was changed from the file
+    and why (:func:`~flickervideo.scene.with_frames`: measurement settings that did not fit);
+    a render records them.
     """
 
     spec: SceneFile = field(repr=False, compare=False)
@@ -136,6 +138,7 @@ class Scene:
     sensor: Sensor | None = None
     base: Path = field(default=Path("."), repr=False, compare=False)
     path: Path | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def seed(self) -> int:

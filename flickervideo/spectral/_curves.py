@@ -26,7 +26,9 @@ __all__ = ["check_wavelengths", "csv_curve", "read_csv_curve"]
 
 FloatArray = npt.NDArray[np.float64]
 
-MIN_SAMPLES = 5
+# Linear interpolation needs 2 samples; 3 is the least that describes a curve with a peak (a
+# band-pass filter, an emission line rising and falling), the smallest file the README promises.
+MIN_SAMPLES = 3
 RANGE_NM = (300.0, 1100.0)
 
 
@@ -39,7 +41,7 @@ def read_csv_curve(
     the rest of a line); blank lines are skipped. Refused, naming the file and the line:
     non-numeric or non-finite cells, a row without exactly two cells, wavelengths that are not
     strictly increasing or lie outside 300-1100 nm, negative values, values above ``max_value``.
-    Fewer than 5 samples are refused naming the file.
+    Fewer than 3 samples are refused naming the file.
 
     Parameters
     ----------
@@ -53,7 +55,7 @@ def read_csv_curve(
     Returns
     -------
     wavelengths_nm, values : (M,) ndarray
-        The samples, M >= 5.
+        The samples, M >= 3.
     """
     name = os.fspath(path)
     lo, hi = RANGE_NM

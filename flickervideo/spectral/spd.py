@@ -10,9 +10,13 @@ Models
 ------
 - **Named SPDs** are colour-science's tables ``colour.SDS_ILLUMINANTS`` (CIE illuminants A, D65,
   FL1-FL12, FL3.x, HP1-HP5, LED-B1 ... LED-V2, ISO 7589) and ``colour.SDS_LIGHT_SOURCES``
-  (measured lamps and LEDs, e.g. ``"3-LED-1 (457/540/605)"``), interpolated to 1 nm with
-  colour's default for uniform data (Sprague 1880, the CIE 167:2005 recommendation), clipped at 0
-  (Sprague can ring below 0 near narrow lines) and 0 outside their tabulated range.
+  (measured lamps and LEDs, e.g. ``"3-LED-1 (457/540/605)"``), tabulated at 2, 5 or 10 nm and
+  interpolated to 1 nm as CIE 167:2005 recommends: Sprague (1880) quintic interpolation for
+  uniformly spaced data (``colour.SpragueInterpolator``; cubic spline otherwise), which passes
+  through the tabulated values; the result is clipped at 0 (Sprague can ring below 0 next to
+  narrow lines) and is 0 outside the table's range. colour's tables carry a
+  ``LinearInterpolator`` that ``SpectralDistribution.interpolate`` would keep by default, so the
+  interpolator is named explicitly.
 - **Blackbody**: Planck's law, ``colour.sd_blackbody``.
 - **Single LED**: the Ohno (2005) model as implemented by ``colour.sd_single_led``:
   S = (g + 2 g^5) / 3 with g = exp(-((lambda - lambda_0) / D)^2). colour calls D the "half
@@ -32,6 +36,8 @@ Models
 References
 ----------
 CIE 018:2019, *The basis of physical photometry* (V(lambda) of 1924, K_m = 683 lm/W).
+CIE 167:2005, *Recommended practice for tabulating spectral data for use in colour
+computations* (Sprague interpolation of uniformly tabulated data).
 Y. Ohno, *Spectral design considerations for white LED color rendering*, Optical Engineering
 44(11), 111302 (2005). colour-science 0.4, ``colour.colorimetry.generation`` and
 ``colour.colorimetry.blackbody``.
@@ -135,7 +141,7 @@ def spectrum(spec: SpectrumSpec, *, base: str | os.PathLike[str] = Path(".")) ->
         - ``{"peak_nm": p, "fwhm_nm": w}``: a single LED (Ohno 2005) peaking at p nm, p in
           [300, 1100], with full width at half maximum w nm, w in (0, 300];
         - ``{"csv": path}``: a measured curve, two columns (wavelength_nm, value), header row
-          optional, ``#`` comments, at least 5 samples, wavelengths strictly increasing in
+          optional, ``#`` comments, at least 3 samples, wavelengths strictly increasing in
           300-1100 nm, values >= 0; linear interpolation, 0 outside the file's range.
     base : path-like
         Folder that a relative CSV path is taken from (the scene file's folder).
@@ -291,7 +297,11 @@ def _named(name: str) -> FloatArray:
             sd = table[name].copy()
             shape = sd.shape
             if shape.interval != _STEP_NM:
-                sd.interpolate(_colour().SpectralShape(shape.start, shape.end, _STEP_NM))
+                c = _colour()
+                # CIE 167:2005's recommendation, named explicitly: colour's datasets come with
+                # a LinearInterpolator, which ``interpolate()`` would otherwise keep
+                method = c.SpragueInterpolator if sd.is_uniform() else c.CubicSplineInterpolator
+                sd.interpolate(c.SpectralShape(shape.start, shape.end, _STEP_NM), method)
             out = np.interp(WAVELENGTHS_NM, sd.wavelengths, sd.values, left=0.0, right=0.0)
             out.setflags(write=False)
             return out

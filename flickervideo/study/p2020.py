@@ -61,6 +61,23 @@ def _tuple(name: str, values: Sequence[Any], check: Callable[[str, Any], float])
     return tuple(sorted(out))
 
 
+def _duty_cycles(name: str, values: Any) -> tuple[float, ...]:
+    """The duty cycles, fractions in (0, 1); values that look like percentages get a hint."""
+    try:
+        return _tuple(name, values, lambda n, v: check_interval(n, v, 0, 1))
+    except ParameterError as exc:
+        given = (values,) if isinstance(values, (int, float)) else tuple(values)
+        nums = [float(v) for v in given if isinstance(v, int | float) and not isinstance(v, bool)]
+        if len(nums) == len(given) and all(1 <= v < 100 for v in nums):
+            fractions = ",".join(f"{v / 100:g}" for v in nums)
+            percent = ", ".join(f"{v:g} %" for v in nums)
+            raise ParameterError(
+                f"{exc}; duty cycles are fractions: for {percent} give {fractions}",
+                param=exc.param,
+            ) from None
+        raise
+
+
 @dataclass(frozen=True, kw_only=True)
 class P2020Config:
     """Parameters of the study; the defaults are the seed paper's Table 2.
@@ -105,12 +122,9 @@ class P2020Config:
     full_well_au: float = math.inf
 
     def __post_init__(self) -> None:
-        def unit_interval(name: str, value: Any) -> float:
-            return check_interval(name, value, 0, 1)
-
         checks: dict[str, Callable[[str, Any], Any]] = {
             "frequencies_hz": lambda n, v: _tuple(n, v, check_positive),
-            "duty_cycles": lambda n, v: _tuple(n, v, unit_interval),
+            "duty_cycles": _duty_cycles,
             "exposures_ms": lambda n, v: _tuple(n, v, check_positive),
             "hlc": check_non_negative,
             "fps": check_positive,
