@@ -32,7 +32,7 @@ from .aggregate import (
 )
 from .engine import SweepPlan
 
-__all__ = ["write_report"]
+__all__ = ["user_outputs", "write_report"]
 
 _MAX_PAIRS = 6
 #: Outputs of the built-in metrics besides the reference ones.
@@ -49,7 +49,7 @@ def _numeric_axes(plan: SweepPlan) -> list[str]:
     ]
 
 
-def _user_outputs(columns: list[str]) -> list[str]:
+def user_outputs(columns: list[str]) -> list[str]:
     """The outputs of the metrics that are not built in (the ones a metric test is for)."""
     known = {*REFERENCE_OUTPUTS, *BUILTIN_OUTPUTS}
     return [
@@ -144,7 +144,7 @@ def write_report(plan: SweepPlan, folder: Path) -> list[str]:
             grid = pair_grid(plan, results, m, x, y)
             save(_map_figure(grid, m, reduced), f"map_{m}_{x}_{y}.png")
     tests = []
-    for u in _user_outputs(metrics):
+    for u in user_outputs(metrics):
         others = [o for o in REFERENCE_OUTPUTS if o in metrics]
         items = agreement(plan, results, u, others)
         if items:

@@ -1,0 +1,104 @@
+"""The page of a sweep: its metrics' ranges, its figures and the metric test report.
+
+Exports :func:`sweep_page`. The sweep is rebuilt from its resolved file (``sweep.json``), the
+tables are computed from ``results/`` as the sweep's own summary does (streamed over the
+parts), and the figures of ``figures/`` are inlined. Every user metric is tested against FMI,
+FDI and each MMP; a sweep of built-ins alone tests FMI against the others.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ...errors import FlickerVideoError
+from ...sweep.aggregate import REFERENCE_OUTPUTS, agreement, metric_columns, overall
+from .page import Page, facts, figure, notes, png_uri, table
+from .sources import read_json
+
+__all__ = ["sweep_page"]
+
+
+def sweep_page(folder: Path, out: Path) -> str:
+    """The HTML page of the sweep in ``folder``, to be written at ``out``."""
+    from ...sweep import sweep_from_dict
+    from ...sweep.report import user_outputs
+
+    rec = read_json(folder / "sweep.json")
+    said: list[str] = []
+    try:
+        plan = sweep_from_dict(rec["sweep"], name=str(rec["sweep"].get("name", folder.name)))
+    except (FlickerVideoError, KeyError) as exc:
+        plan = None
+        said.append(f"the sweep could not be rebuilt from sweep.json ({exc}): figures only")
+    page = Page(
+        f"Sweep: {rec.get('sweep', {}).get('name', folder.name)}",
+        f"{folder}: {rec.get('configurations')} configurations",
+    )
+    page.add("overview", "Overview", _overview(rec) + notes(said))
+    results = folder / "results"
+    if plan is not None:
+        outputs = metric_columns(plan, results)
+        stats = overall(results, outputs)
+        rows = [[k, lo, mean, hi] for k, (lo, mean, hi) in stats.items()]
+        page.add(
+            "metrics",
+            "Metrics over all configurations",
+            table(["output", "min", "mean", "max"], rows, table_id="metric-table"),
+        )
+        users = user_outputs(outputs)
+        subjects = users or (["fmi"] if "fmi" in outputs else [])
+        for u in subjects:
+            others = [o for o in REFERENCE_OUTPUTS if o in outputs and o != u]
+            page.add(f"test-{u}", f"Metric test: {u}", _test(plan, results, u, others))
+    figs = sorted((folder / "figures").glob("*.png"))
+    page.add(
+        "figures",
+        "Figures",
+        "".join(figure(png_uri(p.read_bytes()), p.stem.replace("_", " ")) for p in figs)
+        or notes(["no figures in this folder (run the sweep from the command line for them)"]),
+    )
+    return page.html(
+        footer=f"flickervideo {rec.get('software', {}).get('flickervideo', '')}; "
+        f"swept {rec.get('created_utc', '')}"
+    )
+
+
+def _overview(rec: dict[str, Any]) -> str:
+    s = rec.get("sweep", {})
+    return facts(
+        [
+            ("name", s.get("name")),
+            ("description", s.get("description")),
+            (
+                "configurations",
+                f"{rec.get('configurations')} ({rec.get('space')} over "
+                f"{', '.join(rec.get('axes', []))})",
+            ),
+            ("light", s.get("light", {}).get("kind")),
+            ("frames", s.get("camera", {}).get("frames")),
+            ("metrics", ", ".join(s.get("metrics", []))),
+            ("engine", rec.get("engine")),
+            ("time", f"{rec.get('seconds', 0):.1f} s"),
+            ("command", " ".join(rec.get("command") or [])),
+        ]
+    )
+
+
+def _test(plan: Any, results: Path, metric: str, others: list[str]) -> str:
+    items = agreement(plan, results, metric, others)
+    body = [
+        table(
+            ["against", "Spearman rho", "configurations"],
+            [[a.other, a.rho, a.rows] for a in items],
+            sortable=False,
+            caption="Rank agreement: 1 the same order, 0 unrelated, -1 reversed.",
+        )
+    ]
+    for a in items:
+        if not a.worst:
+            continue
+        cols = ["config_id", *plan.space.paths, metric, a.other]
+        body.append(f"<h3>Where {metric} and {a.other} disagree most</h3>")
+        body.append(table(cols, [[row[c] for c in cols] for row in a.worst]))
+    return "".join(body)
