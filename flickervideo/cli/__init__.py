@@ -22,7 +22,18 @@ from ..errors import FlickerVideoError
 __all__ = ["COMMANDS", "main"]
 
 #: The sub-commands, in the order ``--help`` lists them; each is the module of that name.
-COMMANDS = ("render", "measure", "report", "validate", "schema", "plot", "study", "sweep", "scenes")
+COMMANDS = (
+    "render",
+    "measure",
+    "report",
+    "validate",
+    "schema",
+    "plot",
+    "study",
+    "sweep",
+    "dataset",
+    "scenes",
+)
 
 
 def _parser(selected: str | None) -> argparse.ArgumentParser:

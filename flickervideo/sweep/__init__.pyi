@@ -1,7 +1,7 @@
 from .engine import BATCH, ChunkResult, SweepPlan, evaluate_chunk, plan_sweep
 from .load import SHIPPED, load_sweep, shipped_sweep, sweep_from_dict, sweep_schema
 from .run import MARKER, SweepResult, run_sweep
-from .space import AxisError, Space, space_of
+from .space import AxisError, Space, build_space, space_of
 from .spec import SweepFile
 
 __all__ = [
@@ -14,6 +14,7 @@ __all__ = [
     "SweepFile",
     "SweepPlan",
     "SweepResult",
+    "build_space",
     "evaluate_chunk",
     "load_sweep",
     "plan_sweep",

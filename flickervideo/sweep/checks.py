@@ -1,10 +1,11 @@
 """The swept values checked against the models before any work starts.
 
-Exports :func:`check_values`. A grid's light values are checked all at once (one batched light
-of the axis' values); a sample's ranges by their ends; camera and pixel values (their ends,
-and every name) by validating the sweep file with the value put in. A value that only fails in
-combination with another axis (a linear edge too wide for a duty cycle) is reported when its
-batch is evaluated, with the first configuration id of that batch.
+Exports :func:`check_values` and :func:`probe_values`. A grid's light values are checked all at
+once (one batched light of the axis' values); a sample's ranges by their ends; camera and pixel
+values (their ends, and every name) by validating the sweep file with the value put in. A value
+that only fails in combination with another axis (a linear edge too wide for a duty cycle) is
+reported when its batch is evaluated, with the first configuration id of that batch.
+:func:`probe_values` is also how a dataset picks the values of an axis it checks.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from ..scene.yaml_source import Where
 from .space import AxisError, Space, set_path
 from .spec import SweepFile
 
-__all__ = ["check_values"]
+__all__ = ["check_values", "probe_values"]
 
 #: At most this many values of an axis are checked one by one (a kind that takes no batch).
 _ONE_BY_ONE = 256
@@ -48,8 +49,11 @@ def check_values(sweep: SweepFile, space: Space) -> None:
             _check_file(data, path, values, where)
 
 
-def _probes(values: npt.NDArray[Any]) -> list[Any]:
-    """The values worth checking one by one: every name, or a numeric axis' ends."""
+def probe_values(values: npt.NDArray[Any]) -> list[Any]:
+    """The values of an axis worth checking one by one.
+
+    Every name, and every number of a short axis (at most 256), or a longer numeric axis' ends.
+    """
     if values.dtype == object:
         return list(dict.fromkeys(values.tolist()))
     if values.size <= _ONE_BY_ONE:
@@ -71,7 +75,7 @@ def _check_light(
             pass  # a kind that takes single numbers: value by value below
         except FlickerVideoError as exc:
             raise AxisError(where, str(exc)) from None
-    for v in _probes(values):
+    for v in probe_values(values):
         wrapper = {"light": copy.deepcopy(light)}
         set_path(wrapper, path, v)
         try:
@@ -83,7 +87,7 @@ def _check_light(
 def _check_file(
     data: dict[str, Any], path: str, values: npt.NDArray[Any], where: tuple[str, ...]
 ) -> None:
-    for v in _probes(values):
+    for v in probe_values(values):
         trial = copy.deepcopy(data)
         set_path(trial, path, v)
         try:

@@ -1,16 +1,19 @@
 """The configuration space of a sweep: a grid of axes or a sample of a box, numbered by id.
 
-Exports :class:`Space` and :func:`space_of`. Configurations are numbered ``config_id = 0 ..
-n - 1``. A grid's ids are the ravelled index in C order over the axes as listed (the last axis
-fastest: ``numpy.unravel_index``). A sample's point ``config_id`` depends on the seed and the id
-alone, never on which chunk asks for it: uniform random points come from a generator per
-block of 65536 ids (``default_rng([seed, block])``), Sobol points from scipy's scrambled Sobol
-sequence fast-forwarded to the chunk's first id, Latin-hypercube points from one
+Exports :class:`Space`, :func:`build_space` and :func:`space_of`. Configurations are numbered
+``config_id = 0 .. n - 1``. A grid's ids are the ravelled index in C order over the axes as
+listed (the last axis fastest: ``numpy.unravel_index``). A sample's point ``config_id`` depends
+on the seed and the id alone, never on which chunk asks for it: uniform random points come from
+a generator per block of 65536 ids (``default_rng([seed, block])``), Sobol points from scipy's
+scrambled Sobol sequence fast-forwarded to the chunk's first id, Latin-hypercube points from one
 ``scipy.stats.qmc.LatinHypercube`` draw of all n points (computed once per process).
 
 Paths name a parameter of the sweep file: ``light.frequency_hz``, ``light.lights[1].duty_cycle``
 (a part of a sum), ``camera.exposure_ms``, ``pixel.hdr.exposures[1].exposure_ms``, ...; an axis
-of strings (``light.edge: [step, rc]``) is a categorical axis.
+of strings (``light.edge: [step, rc]``) is a categorical axis. :func:`build_space` makes a space
+from the declarations alone (``axes`` or ``sample``, the plain data they sweep and how a path
+is found in it), so other files that sweep other data (a dataset's scene keys) number their
+configurations the same way.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from __future__ import annotations
 import functools
 import math
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,9 +31,18 @@ import numpy.typing as npt
 from .._checks import nearest
 from ..errors import ParameterError
 from ..scene.yaml_source import Key, format_path, parse_path
-from .spec import AxisSpec, RangeSpec, SweepFile
+from .spec import AxisSpec, RangeSpec, SampleSpec, SweepFile
 
-__all__ = ["AxisError", "Space", "resolve_path", "set_path", "space_of"]
+__all__ = [
+    "ANY_KIND",
+    "AxisError",
+    "Resolver",
+    "Space",
+    "build_space",
+    "resolve_path",
+    "set_path",
+    "space_of",
+]
 
 _RANDOM_BLOCK = 65536
 #: The most numbers (points x dimensions) of a Latin hypercube: 128 MB of float64.
@@ -180,9 +192,17 @@ def _latin(d: int, seed: int, n: int) -> npt.NDArray[np.float64]:
     return np.asarray(qmc.LatinHypercube(d, seed=seed).random(n))
 
 
-def _resolved(where: tuple[str, ...], path: str, data: Mapping[str, Any]) -> Any:
+#: What a resolver gives as the current value of a path that takes values of any kind (names
+#: or numbers): the axis is not checked against it (the data's own validation checks it).
+ANY_KIND: Any = object()
+#: How a path is found in the swept data: ``resolve(path, data)`` gives its key path and the
+#: value there (or :data:`ANY_KIND`), or raises ParameterError.
+Resolver = Callable[[str, Mapping[str, Any]], tuple[list[Key], Any]]
+
+
+def _resolved(where: tuple[str, ...], path: str, data: Mapping[str, Any], resolve: Resolver) -> Any:
     try:
-        return resolve_path(path, data)[1]
+        return resolve(path, data)[1]
     except ParameterError as exc:
         raise AxisError(where, exc.detail) from None
 
@@ -196,26 +216,43 @@ def space_of(sweep: SweepFile) -> Space:
         For a path that names no parameter, values of the wrong type, an empty axis, or a
         range with min >= max (or <= 0 on a log scale).
     """
-    data = sweep.model_dump()
-    if sweep.axes is not None:
-        axes = []
-        for path, axis in sweep.axes.items():
-            current = _resolved(("axes", path), path, data)
-            values = _axis_values(path, axis)
-            if values.size == 0:
-                raise AxisError(("axes", path), "the axis holds no values")
-            if (values.dtype == object) != isinstance(current, str):
-                what = "names" if isinstance(current, str) else "numbers"
-                raise AxisError(("axes", path), f"{path} takes {what}")
-            axes.append(values)
-        n = math.prod(len(a) for a in axes)
-        return Space(tuple(sweep.axes), "grid", n, axes=tuple(axes))
-    sample = sweep.sample
+    return build_space(sweep.axes, sweep.sample, sweep.model_dump())
+
+
+def build_space(
+    axes: Mapping[str, Any] | None,
+    sample: SampleSpec | None,
+    data: Mapping[str, Any],
+    *,
+    resolve: Resolver = resolve_path,
+) -> Space:
+    """The configuration space of validated ``axes`` (a grid) or ``sample`` over ``data``.
+
+    Parameters
+    ----------
+    axes : mapping of path -> values or AxisSpec, optional
+        A grid, as a sweep file's ``axes`` (exactly one of ``axes`` and ``sample``).
+    sample : SampleSpec, optional
+        Points in a box, as a sweep file's ``sample``.
+    data : mapping
+        The plain data the paths name values of.
+    resolve : callable
+        ``resolve(path, data)``: the key path and the current value (:data:`ANY_KIND`: not
+        checked against the axis' kind); default the sweep file's :func:`resolve_path`.
+
+    Raises
+    ------
+    ParameterError
+        For a path that names no parameter, values of the wrong type, an empty axis, or a
+        range with min >= max (or <= 0 on a log scale).
+    """
+    if axes is not None:
+        return _grid(axes, data, resolve)
     assert sample is not None
     ranges = []
     for path, r in sample.ranges.items():
         where = ("sample", "ranges", path)
-        current = _resolved(where, path, data)
+        current = _resolved(where, path, data, resolve)
         if isinstance(current, str):
             raise AxisError(where, f"{path} takes names; a sample draws numbers only")
         if isinstance(r, RangeSpec):
@@ -240,3 +277,18 @@ def space_of(sweep: SweepFile) -> Space:
         )
     return Space(tuple(sample.ranges), sample.method, sample.n, ranges=tuple(ranges),
                  seed=sample.seed)  # fmt: skip
+
+
+def _grid(axes: Mapping[str, Any], data: Mapping[str, Any], resolve: Resolver) -> Space:
+    values_of = []
+    for path, axis in axes.items():
+        current = _resolved(("axes", path), path, data, resolve)
+        values = _axis_values(path, axis)
+        if values.size == 0:
+            raise AxisError(("axes", path), "the axis holds no values")
+        if current is not ANY_KIND and (values.dtype == object) != isinstance(current, str):
+            what = "names" if isinstance(current, str) else "numbers"
+            raise AxisError(("axes", path), f"{path} takes {what}")
+        values_of.append(values)
+    n = math.prod(len(a) for a in values_of)
+    return Space(tuple(axes), "grid", n, axes=tuple(values_of))

@@ -1,0 +1,91 @@
+"""``flickervideo dataset DATASET.yaml [-o DIR] [--workers N] [--scheduler ADDRESS] [--resume]``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .._progress import Progress
+from ._args import add_output, add_overwrite, add_quiet
+
+__all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
+
+HELP = "render a scene over a grid or sample of edits, with a Parquet index"
+DESCRIPTION = (
+    "Render a dataset: a scene over a grid or a sample of edits of its keys "
+    "(lights[name=led].source.duty_cycle, camera.exposure_ms, ...), each configuration "
+    "rendered whole into DIR/renders/<config_id>/ in this process or on a Dask cluster, with "
+    "DIR/index/ (Parquet, one row per configuration and ROI: the swept values and the ROI's "
+    "exact ground truth) and dataset.json. DATASET is a file or the name of a shipped dataset "
+    "(led_patch)."
+)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The command's options."""
+    p.add_argument("dataset", metavar="DATASET", help="dataset file, or a shipped dataset's name")
+    add_output(p, None, "outputs/<name>")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="worker processes of a local Dask cluster (default: the number of cores; 1: run "
+        "in this process)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="send the chunks to an existing Dask scheduler (tcp://HOST:PORT) instead; its "
+        "workers must see DIR at the same path",
+    )
+    p.add_argument("--resume", action="store_true", help="continue a killed dataset")
+    p.add_argument("--yes", action="store_true", help="run a dataset too large for the disk")
+    add_overwrite(p, "a dataset")
+    add_quiet(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Render the dataset; print the folder."""
+    from ..dataset import load_dataset, run_dataset
+
+    if args.workers is not None and args.workers < 1:
+        print("flickervideo: error: --workers must be >= 1", file=sys.stderr)
+        return 2
+    plan = load_dataset(args.dataset)
+    out = Path(args.output) if args.output else Path("outputs") / plan.name
+    with Progress(
+        plan.n, label=f"dataset {plan.name}", unit="config", enabled=not args.quiet
+    ) as bar:
+        calls = iter(range(2**62))
+
+        def update(n: int) -> None:  # run_dataset's first call: what a killed run finished
+            bar.update(n, earlier=next(calls) == 0)
+
+        try:
+            res = run_dataset(
+                plan,
+                out,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                overwrite=args.overwrite,
+                yes=args.yes,
+                progress=update,
+                command=args.command_line,
+            )
+        except KeyboardInterrupt:
+            print(
+                f"\nflickervideo: dataset interrupted; finished renders are kept for --resume "
+                f"(nothing was written to {out})",
+                file=sys.stderr,
+            )
+            return 130
+    print(
+        f"wrote {res.folder}/ ({res.n} renders, {res.rows} index rows, {res.seconds:.1f} s, "
+        f"{res.engine})"
+    )
+    return 0

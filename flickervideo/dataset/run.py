@@ -1,0 +1,406 @@
+"""A whole dataset into its folder: chunks of renders in-process, on a local cluster, or a cluster.
+
+Exports :func:`run_dataset`, :class:`DatasetResult`, :data:`MARKER` and :data:`OUTPUT`. The
+folder holds ``renders/<config_id>/`` (what ``render`` writes, one per configuration),
+``index/part-NNNNNN.parquet`` (one part per chunk, one row per configuration and ROI, written
+atomically by the client from the rows the task returns) and ``dataset.json`` (the resolved
+input, the engine, the counts, the versions). It is built in ``.<name>.dataset-partial`` beside
+the target and moved into place when complete, so it appears whole or not at all; the target is
+locked meanwhile. A killed run leaves that folder: ``resume`` keeps its index parts and every
+finished render (:func:`~flickervideo.dataset.task.is_finished`) and renders the rest again,
+and the result is the one an uninterrupted run gives. The engine is the sweep's
+(:mod:`~flickervideo.sweep.run`): ``workers=1`` renders in this process, N > 1 on a local Dask
+cluster of N processes (with its worker environment), ``scheduler`` on an existing cluster whose
+workers share this file system.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+import uuid
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import InputError, ParameterError
+from ..io.atomic import hidden_name
+from ..io.outdir import OutputKind, check_target, no_space, publish, remove_stale, reserve
+from ..io.provenance import provenance, write_json
+from ..sweep.run import _WORKER_ENVIRON, _chunks, _write_part
+from .plan import DatasetPlan, plan_payload
+from .task import is_finished, render_chunk, render_folder
+
+__all__ = ["MARKER", "OUTPUT", "DatasetResult", "run_dataset"]
+
+#: The file that marks a folder as a dataset.
+MARKER = "dataset.json"
+_PARTIAL = "dataset-partial"
+#: Above this many renders, or half the free disk, a dataset needs ``yes``.
+_MAX_RENDERS = 1_000_000
+#: Bytes per pixel and frame of each format, an upper estimate: EXR float32 RGB (with raw
+#: layers in physical mode, zip-compressed: rarely more), H.264 and FFV1 at their usual rates.
+_BYTES_PER_PIXEL = {"exr": 24.0, "mp4": 0.5, "mkv": 4.0}
+_RECORD_BYTES = 64 * 1024
+
+
+class _DatasetKind(OutputKind):
+    """A dataset folder: its record, the index parts and the render folders (not looked into)."""
+
+    def _strangers(self, folder: Path) -> list[str]:
+        renders = folder / "renders"
+        if not renders.is_dir() or renders.is_symlink():
+            return super()._strangers(folder)
+        out = [s for s in super()._strangers(folder) if not s.startswith("renders")]
+        out += [f"renders/{n}" for n in sorted(os.listdir(renders)) if not n.isdigit()]
+        return out
+
+
+#: A dataset folder, as an earlier one is recognised (replaced without ``overwrite``).
+OUTPUT = _DatasetKind(
+    name="dataset",
+    marker=MARKER,
+    kind="flickervideo dataset",
+    files=(r"report\.html",),
+    folders={"index": r"part-\d{6}\.parquet"},
+)
+
+Chunk = tuple[int, int, int]
+
+
+@dataclass(frozen=True)
+class DatasetResult:
+    """What :func:`run_dataset` wrote: the folder, configurations, index rows, time, engine."""
+
+    folder: Path
+    n: int
+    rows: int
+    seconds: float
+    engine: str
+    rendered: int = 0  # configurations rendered by this run's chunks (fewer when resumed)
+
+
+def _estimate(plan: DatasetPlan) -> int:
+    """Bytes of one render (configuration 0's size, frames and formats)."""
+    cam = plan.config_scene(0).camera
+    pixels = cam.width * cam.height * cam.frames
+    return int(sum(_BYTES_PER_PIXEL[f] for f in plan.formats) * pixels) + _RECORD_BYTES
+
+
+def _check_size(plan: DatasetPlan, target: Path, yes: bool) -> None:
+    total = plan.n * _estimate(plan)
+    parent = next(p for p in [target, *target.parents] if p.exists())
+    free = shutil.disk_usage(parent).free
+    if (plan.n > _MAX_RENDERS or total > free / 2) and not yes:
+        raise ParameterError(
+            f"dataset {plan.name!r}: {plan.n} renders, about {total / 1e9:.2f} GB against "
+            f"{free / 1e9:.1f} GB free on {parent}; pass --yes to run it anyway"
+        )
+
+
+def _start(
+    plan: DatasetPlan, target: Path, real: Path, *, resume: bool, overwrite: bool
+) -> tuple[Path, list[Chunk]]:
+    """The partial folder (new, or the killed run's when resuming) and the chunks."""
+    import json
+
+    check_target(target, kind=OUTPUT, overwrite=overwrite, target=real)
+    remove_stale(real)
+    partial = hidden_name(real, _PARTIAL, unique=False)
+    chunks = _chunks(plan.n, plan.dataset.chunk_size)
+    state = {"fingerprint": plan.fingerprint(), "chunk_size": plan.dataset.chunk_size}
+    stamp = partial / "partial.json"
+    if resume and stamp.is_file():
+        if json.loads(stamp.read_text(encoding="utf-8")) != state:
+            raise InputError(
+                f"{partial}: the unfinished dataset there was made from another dataset file, "
+                "scene or chunking; run without --resume to start again"
+            )
+        return partial, chunks
+    if resume:
+        raise InputError(f"{target}: no unfinished dataset to resume ({partial} does not exist)")
+    shutil.rmtree(partial, ignore_errors=True)
+    (partial / "index").mkdir(parents=True)
+    (partial / "renders").mkdir()
+    write_json(stamp, state)
+    return partial, chunks
+
+
+def _done(index: Path, chunks: list[Chunk]) -> set[int]:
+    """The chunks whose index part is whole (parts are written atomically: present is whole)."""
+    import pyarrow.parquet as pq
+
+    out = set()
+    for i, _, _ in chunks:
+        part = index / f"part-{i:06d}.parquet"
+        try:
+            if part.is_file():
+                pq.read_metadata(part)
+                out.add(i)
+        except Exception:  # a damaged part: its chunk is done again
+            part.unlink(missing_ok=True)
+    return out
+
+
+def _verified(plan: DatasetPlan, partial: Path, chunks: list[Chunk], done: set[int]) -> set[int]:
+    """The indexed chunks whose renders are all finished; the others' parts are removed."""
+    out = set()
+    for i, s, e in chunks:
+        if i not in done:
+            continue
+        if all(
+            is_finished(partial / render_folder(c), plan.config_scene(c), plan.formats)
+            for c in range(s, e)
+        ):
+            out.add(i)
+        else:  # a render was damaged or removed: the chunk is done again
+            (partial / "index" / f"part-{i:06d}.parquet").unlink(missing_ok=True)
+    return out
+
+
+def _in_process(payload: str, todo: list[Chunk], folder: str) -> Iterator[tuple[int, int, bytes]]:
+    for i, s, e in todo:
+        yield i, e - s, render_chunk(payload, s, e, folder)
+
+
+def _client(workers: int, scheduler: str | None) -> tuple[object, object]:
+    """A Dask client of a new local cluster (``scheduler`` None) or of an existing one."""
+    import logging
+
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is None:
+        with dask.config.set(_WORKER_ENVIRON):
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                silence_logs=logging.ERROR,
+            )
+        return Client(cluster), cluster
+    try:
+        return Client(scheduler, timeout="10s"), None
+    except OSError as exc:
+        raise InputError(f"{scheduler}: no Dask scheduler answers there: {exc}") from None
+    except ValueError as exc:  # a malformed address: no port, an unknown scheme
+        raise InputError(
+            f"{scheduler}: not a Dask scheduler address (tcp://HOST:PORT): {exc}"
+        ) from None
+
+
+def _on_cluster(
+    payload: str, todo: list[Chunk], folder: str, workers: int, scheduler: str | None
+) -> Iterator[tuple[int, int, bytes]]:
+    """Chunks on Dask, a bounded number in flight, yielded as they finish."""
+    from dask.distributed import as_completed
+
+    client, cluster = _client(workers, scheduler)
+    try:
+        n_workers = max(len(client.scheduler_info()["workers"]), 1)  # type: ignore[attr-defined]
+        pending = list(reversed(todo))
+        size = {i: e - s for i, s, e in todo}
+        run = uuid.uuid4().hex  # keys unique to this run: other runs share the scheduler
+
+        def submit() -> None:
+            i, s, e = pending.pop()
+            futures.add(
+                client.submit(  # type: ignore[attr-defined]
+                    render_chunk, payload, s, e, folder, key=f"dataset-{run}-{i}", pure=False
+                )
+            )
+
+        futures = as_completed()
+        for _ in range(min(2 * n_workers, len(pending))):
+            submit()
+        for fut in futures:
+            i = int(fut.key.rsplit("-", 1)[1])
+            yield i, size[i], fut.result()
+            if pending:
+                submit()
+    finally:
+        client.close()  # type: ignore[attr-defined]
+        if cluster is not None:
+            cluster.close()  # type: ignore[attr-defined]
+
+
+def _engine(
+    plan: DatasetPlan, todo: list[Chunk], folder: Path, workers: int | None, scheduler: str | None
+) -> tuple[str, Iterator[tuple[int, int, bytes]]]:
+    """Where the chunks run (named for dataset.json) and the stream of their index rows."""
+    payload, where = plan_payload(plan), str(folder.resolve())
+    n_workers = workers or os.cpu_count() or 1
+    if scheduler is not None:
+        stream = _on_cluster(payload, todo, where, 0, scheduler)
+        return f"dask scheduler {scheduler}", stream
+    if n_workers == 1 or len(todo) <= 1:
+        return "in-process", _in_process(payload, todo, where)
+    n_workers = min(n_workers, len(todo))
+    engine = f"local dask cluster of {n_workers} processes"
+    return engine, _on_cluster(payload, todo, where, n_workers, None)
+
+
+def run_dataset(
+    plan: DatasetPlan,
+    out_dir: str | os.PathLike[str],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    yes: bool = False,
+    progress: Callable[[int], None] | None = None,
+    command: list[str] | None = None,
+) -> DatasetResult:
+    """Render a dataset into ``out_dir``: ``renders/``, ``index/`` and ``dataset.json``.
+
+    Parameters
+    ----------
+    plan : DatasetPlan
+        From :func:`~flickervideo.dataset.load_dataset`.
+    out_dir : path-like
+        The folder; an earlier dataset there is replaced, anything else needs ``overwrite``.
+    workers : int, optional
+        1: in this process; N > 1: a local cluster of N processes; default the number of cores.
+    scheduler : str, optional
+        The address of an existing Dask scheduler (``tcp://host:port``) instead; its workers
+        must see ``out_dir``'s file system at the same path.
+    resume : bool
+        Continue the unfinished dataset of the same file in ``.<name>.dataset-partial``.
+    yes : bool
+        Run a dataset whose renders would not fit comfortably on the disk.
+    progress : callable, optional
+        Called first with the number of configurations an earlier, killed run indexed (0 for a
+        fresh dataset), then with that of each chunk as it finishes.
+
+    Returns
+    -------
+    DatasetResult
+
+    Raises
+    ------
+    ParameterError
+        For ``workers`` < 1, a dataset too large without ``yes``, or a configuration whose
+        scene is refused (naming it).
+    InputError
+        For a target that cannot be written, or ``resume`` without an unfinished dataset.
+    """
+    if workers is not None and workers < 1:
+        raise ParameterError(f"workers must be >= 1, got {workers}")
+    target = Path(out_dir)
+    _check_size(plan, target, yes)
+    check_target(target, kind=OUTPUT, overwrite=overwrite)  # refused before any lock or folder
+    with reserve(target) as real:
+        partial, chunks = _start(plan, target, real, resume=resume, overwrite=overwrite)
+        try:
+            seconds, engine, rendered = _evaluate(
+                plan, partial, chunks, workers, scheduler, progress
+            )
+            rows = _finish(partial)
+        except BaseException as exc:
+            _keep_or_remove(partial, exc, target)
+            raise
+        record = _record(plan, len(chunks), engine, seconds, rows, command)
+        try:
+            write_json(partial / MARKER, record)
+            (partial / "partial.json").unlink()
+            publish(partial, real)
+        except OSError as exc:
+            _keep_or_remove(partial, exc, target)
+            raise
+    return DatasetResult(target, plan.n, rows, seconds, engine, rendered)
+
+
+def _record(
+    plan: DatasetPlan,
+    chunks: int,
+    engine: str,
+    seconds: float,
+    rows: int,
+    command: list[str] | None,
+) -> dict[str, object]:
+    """The content of ``dataset.json``: the resolved input, the counts, engine and versions."""
+    return {
+        "kind": "flickervideo dataset",
+        "dataset": plan.declaration(),
+        "scene": plan.scene,
+        "scene_resolved": plan.resolved,
+        "configurations": plan.n,
+        "index_rows": rows,
+        "space": plan.space.kind,
+        "axes": list(plan.space.paths),
+        "formats": list(plan.formats),
+        "metrics": list(plan.metrics),
+        "seed": plan.seed,
+        "seeds": "as swept" if plan.seed_swept else
+                 "configuration i: SeedSequence([seed, i]).generate_state(1)[0]",
+        "chunking": {"chunk_size": plan.dataset.chunk_size, "chunks": chunks},
+        "engine": engine,
+        "seconds": seconds,
+        "renders": "renders/<config_id>/: one render folder per configuration (run.json)",
+        "index": "index/: Parquet, one row per configuration and ROI (pandas.read_parquet)",
+        **provenance(command=command),
+    }  # fmt: skip
+
+
+def _evaluate(
+    plan: DatasetPlan,
+    partial: Path,
+    chunks: list[Chunk],
+    workers: int | None,
+    scheduler: str | None,
+    progress: Callable[[int], None] | None,
+) -> tuple[float, str, int]:
+    """Run the chunks without an index part: (seconds, engine, configurations)."""
+    index = partial / "index"
+    done = _verified(plan, partial, chunks, _done(index, chunks))
+    todo = [c for c in chunks if c[0] not in done]
+    engine, stream = _engine(plan, todo, partial, workers, scheduler)
+    t = time.perf_counter()
+    if progress is not None:
+        progress(plan.n - sum(e - s for _, s, e in todo))
+    for i, count, data in stream:
+        _write_part(index, i, data)
+        if progress is not None:
+            progress(count)
+    return time.perf_counter() - t, engine, sum(e - s for _, s, e in todo)
+
+
+def _finish(partial: Path) -> int:
+    """Remove what killed runs left in ``renders/`` and ``index/``; return the index's rows."""
+    import pyarrow.parquet as pq
+
+    renders = partial / "renders"
+    for name in os.listdir(renders):
+        if not name.isdigit():  # a killed render's temporary folder or lock: all are done now
+            p = renders / name
+            if p.is_dir() and not p.is_symlink():
+                shutil.rmtree(p, ignore_errors=True)
+            else:
+                p.unlink(missing_ok=True)
+    index = partial / "index"
+    for p in index.iterdir():  # a part a killed client was writing
+        if not p.name.startswith("part-"):
+            p.unlink(missing_ok=True)
+    return sum(pq.read_metadata(p).num_rows for p in sorted(index.glob("part-*.parquet")))
+
+
+def _keep_or_remove(partial: Path, exc: BaseException, target: Path) -> None:
+    """After a failure: keep the partial folder when it has renders or parts, else remove it.
+
+    A full disk is reported as such (an :class:`InputError` naming the target).
+    """
+    kept = any((partial / "index").glob("part-*.parquet")) or any(
+        n.isdigit() for n in os.listdir(partial / "renders")
+    ) if (partial / "renders").is_dir() else False  # fmt: skip
+    if not kept:
+        shutil.rmtree(partial, ignore_errors=True)
+    full = no_space(exc)
+    if full is not None:
+        said = f"what was finished is kept in {partial} for --resume" if kept else (
+            "nothing was left behind"
+        )  # fmt: skip
+        raise InputError(f"{target}: not written: {full}; {said}") from None

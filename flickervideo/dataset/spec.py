@@ -1,0 +1,104 @@
+"""The dataset file, declared once: a scene, its formats, and the space of scene edits.
+
+Exports :class:`DatasetFile`. A dataset file is YAML validated like a sweep file
+(``file:line: key: message``, unknown keys refused with the nearest valid name, a JSON Schema:
+:func:`~flickervideo.dataset.dataset_schema`). It names a scene (a file relative to the
+dataset file, a shipped scene by name, or the scene itself inline), the formats each
+configuration is rendered in, and either ``axes`` (a grid, numbered in C order, the last axis
+fastest) or ``sample`` (random, Sobol or Latin-hypercube points), with the sweep file's own
+declarations (:class:`~flickervideo.sweep.spec.AxisSpec`,
+:class:`~flickervideo.sweep.spec.SampleSpec`), over dotted scene keys such as
+``lights[name=led].source.duty_cycle`` (:mod:`~flickervideo.dataset.keys`).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import ConfigDict, Field, model_validator
+
+from ..io.formats import FORMATS
+from ..scene.fields import (
+    FilePath,
+    Integer,
+    Name,
+    Section,
+    Text,
+    choice,
+    exactly_one,
+    fail,
+    field,
+    one_of_shapes,
+)
+from ..scene.spec import SceneFile
+from ..sweep.spec import AxisValues, SampleSpec
+
+__all__ = ["DEFAULT_CHUNK", "DatasetFile"]
+
+SceneValue = one_of_shapes(
+    {"path": FilePath, "scene": SceneFile},
+    lambda v: (
+        "path" if isinstance(v, str) else "scene" if isinstance(v, dict | SceneFile) else None
+    ),
+    "must be a scene file's path, a shipped scene's name, or a scene (a mapping)",
+)
+
+#: Configurations per chunk (one task, one index part) when the file says none.
+DEFAULT_CHUNK = 4
+
+
+class DatasetFile(Section):
+    """A dataset: a scene, the formats, the configurations (scene edits), the extra metrics."""
+
+    model_config = ConfigDict(json_schema_extra=exactly_one("axes", "sample"))
+
+    name: Name | None = field(
+        "dataset name, and the name of its output folder: at most 100 letters, digits and . _ - "
+        "(not starting with .); default: the file name without extension",
+        None,
+    )
+    description: Text | None = field("free text", None)
+    scene: SceneValue = field(  # type: ignore[valid-type]
+        "the scene: a file (relative to the dataset file), a shipped scene's name "
+        "(p2020_chart), or the scene itself as a mapping"
+    )
+    formats: Annotated[list[choice(FORMATS)], Field(min_length=1)] | None = field(  # type: ignore[valid-type]
+        "what each configuration is rendered in: exr, mp4, mkv (default: the scene's "
+        "output.formats)",
+        None,
+    )
+    frames: Integer | None = field(
+        "frames of every render instead of the scene's camera.frames (as render --frames)",
+        None,
+        ge=1,
+    )
+    seed: Integer | None = field(
+        "seed of the dataset: configuration i renders with the seed drawn from "
+        "(seed, i) unless the scene key seed is swept (default: the scene's seed)",
+        None,
+        ge=0,
+    )
+    axes: dict[str, AxisValues] | None = field(
+        "a grid: scene key -> values, C order (the last axis fastest)", None
+    )
+    sample: SampleSpec | None = field("points in a box of scene keys instead of a grid", None)
+    metrics: list[FilePath] = field(
+        "metrics beside FMI, FDI and MMP in each render's ground truth: registered names and "
+        "MODULE:FUNCTION plug-ins",
+        [],
+    )
+    chunk_size: Integer = field("configurations per task (one index part)", DEFAULT_CHUNK, ge=1)
+
+    @model_validator(mode="after")
+    def _space(self) -> DatasetFile:
+        if (self.axes is None) == (self.sample is None):
+            raise fail("give either axes (a grid) or sample (points), not both or neither")
+        return self
+
+    @property
+    def axis_paths(self) -> tuple[str, ...]:
+        """The swept scene keys, in order."""
+        if self.axes is not None:
+            return tuple(self.axes)
+        assert self.sample is not None
+        return tuple(self.sample.ranges)
