@@ -8,6 +8,7 @@ comes from generators keyed by (seed, frame, exposure).
 - :mod:`~flickervideo.sensor.pixel`, :mod:`~flickervideo.sensor.noise`,
   :mod:`~flickervideo.sensor.adc`: the physical chain of EMVA 1288 (PRNU, dark current, shot,
   read, DSNU and row noise, full well, ADC and companding);
+- :mod:`~flickervideo.sensor.poisson_table`: an exact vectorised Poisson sampler (shot noise);
 - :mod:`~flickervideo.sensor.cfa`: colour filter arrays (tile, planes, mosaic);
 - :mod:`~flickervideo.sensor.hdr`: where each exposure of a multi-exposure row sits in time.
 """
@@ -34,6 +35,7 @@ from .pixel import (
     saturation_code,
     saturation_dn,
 )
+from .poisson_table import POISSON_TABLE_LIMIT, poisson
 from .simple import apply_full_well, apply_sensitivity, check_full_well
 
 __all__ = [
@@ -44,6 +46,7 @@ __all__ = [
     "DARK_REFERENCE_C",
     "DEFAULT_ADC",
     "HDR_TIMINGS",
+    "POISSON_TABLE_LIMIT",
     "SHOT_NORMAL_THRESHOLD_E",
     "TYPICAL_PIXEL",
     "FixedPatterns",
@@ -61,6 +64,7 @@ __all__ = [
     "linear_dn",
     "linear_saturation",
     "mosaic",
+    "poisson",
     "saturation_code",
     "saturation_dn",
     "shot_noise",

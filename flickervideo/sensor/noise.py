@@ -6,8 +6,9 @@ Exports :class:`FixedPatterns`, :func:`fixed_patterns`, :func:`shot_noise`, :fun
 PRNU (a per-pixel gain, mean 1) and DSNU (a per-pixel offset, mean 0) are drawn once per sensor
 and exposure; the temporal noise of a frame draws from a generator keyed by (seed, frame,
 exposure), so any frame renders alone and a run is reproducible whatever else runs
-(``SeedSequence`` spawn keys). Shot noise is Poisson below :data:`SHOT_NORMAL_THRESHOLD_E`, the
-rounded normal round(N(mu, mu)) at or above it (``docs/models.md`` says why that is enough).
+(``SeedSequence`` spawn keys). Shot noise is Poisson below :data:`SHOT_NORMAL_THRESHOLD_E`
+(an exact sampler, :func:`~flickervideo.sensor.poisson_table.poisson`), the rounded normal
+round(N(mu, mu)) at or above it (``docs/models.md`` says why that is enough).
 
 References
 ----------
@@ -27,6 +28,7 @@ import numpy.typing as npt
 
 from .._checks import show
 from ..errors import ParameterError
+from .poisson_table import poisson
 
 if TYPE_CHECKING:
     from .pixel import PixelParams
@@ -106,18 +108,33 @@ def fixed_patterns(shape: Sequence[int], params: PixelParams, rng: RngLike) -> F
 
 
 def shot_noise(mu: npt.NDArray[np.float32], rng: np.random.Generator) -> npt.NDArray[np.float32]:
-    """Poisson(mu) below the threshold, round(N(mu, mu)) at or above it (float32, e-)."""
-    big = mu >= SHOT_NORMAL_THRESHOLD_E
-    n_big = int(np.count_nonzero(big))
-    if n_big == 0:
-        return rng.poisson(mu).astype(np.float32)
-    if n_big < mu.size:
-        out = np.empty_like(mu)
-        small = ~big
-        out[small] = rng.poisson(mu[small])
-        out[big] = _normal_shot(mu[big], rng)
-        return out
-    return _normal_shot(mu, rng)
+    """Shot noise: Poisson(mu) below the threshold, round(N(mu, mu)) at or above it.
+
+    Parameters
+    ----------
+    mu : (...) ndarray of float32, e-
+        Mean electrons of every pixel, finite and >= 0.
+    rng : numpy.random.Generator
+        Source of randomness: the Poisson samples (exact,
+        :func:`~flickervideo.sensor.poisson_table.poisson`) are drawn first, then the normal
+        ones of the pixels at or above :data:`SHOT_NORMAL_THRESHOLD_E`, in C order.
+
+    Returns
+    -------
+    (...) ndarray of float32, e-
+        Whole numbers of electrons.
+    """
+    flat = np.ascontiguousarray(mu, dtype=np.float32).ravel()
+    big = np.flatnonzero(flat >= SHOT_NORMAL_THRESHOLD_E)
+    if big.size == flat.size:
+        return _normal_shot(flat, rng).reshape(np.shape(mu))
+    if big.size == 0:
+        return poisson(flat, rng).reshape(np.shape(mu))
+    lam = flat.copy()
+    lam[big] = 0.0  # drawn from the normal below; a mean of 0 costs the table sampler nothing
+    out = poisson(lam, rng)
+    out[big] = _normal_shot(flat[big], rng)
+    return out.reshape(np.shape(mu))
 
 
 def _normal_shot(mu: npt.NDArray[np.float32], rng: np.random.Generator) -> npt.NDArray[np.float32]:
