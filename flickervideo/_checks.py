@@ -11,6 +11,10 @@ batch of models) and return a float64 array; their messages add the first offend
 index, ``duty_cycle must be in (0, 1), got 1.2 at index 3`` (an index tuple for an array of more
 than one dimension, no index for an array of one element). :func:`refuse_elements` raises such a
 message for a rule that involves several parameters.
+
+Messages quote values with :func:`show`, which cuts them to :data:`SHOW_LIMIT` characters
+(looking at no more of a container than it shows). Files a user names are read by
+:mod:`flickervideo._files`.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import numpy.typing as npt
 from .errors import ParameterError
 
 __all__ = [
+    "SHOW_LIMIT",
     "at_index",
     "check_finite",
     "check_finite_array",
@@ -35,18 +40,77 @@ __all__ = [
     "check_non_negative_array",
     "check_positive",
     "check_positive_array",
+    "integer_digits",
     "nearest",
     "one_of",
     "refuse_elements",
+    "show",
     "validate_choice",
 ]
 
+#: The most characters of a value a message quotes (:func:`show`).
+SHOW_LIMIT = 80
 
-def show(value: Any) -> str:
-    """``repr`` of a parameter value for messages, numpy scalars shown as plain numbers."""
+
+def show(value: Any, *, limit: int = SHOW_LIMIT) -> str:
+    """``repr`` of a parameter value for messages, cut to ``limit`` characters (``...``).
+
+    Numpy scalars are shown as plain numbers. Only as much of a container is looked at as the
+    cut shows, so a huge or self-repeating value (a YAML alias bomb) costs no more than a small
+    one; an integer too long to show whole is described by its number of digits.
+    """
     if isinstance(value, np.generic):
         value = value.item()
+    text = _repr_upto(value, limit + 1)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _repr_upto(value: Any, budget: int) -> str:
+    """``repr(value)``, or a text longer than ``budget`` that begins as it does."""
+    if isinstance(value, str):
+        return repr(value if len(value) <= budget else value[:budget])
+    if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, (list, tuple, set, frozenset, dict)):
+            return _container_upto(value, budget)
+        return repr(value)
+    if value.bit_length() > 3 * budget + 64:  # far more digits than shown
+        return f"<an integer of {integer_digits(value)} digits>"
     return repr(value)
+
+
+def integer_digits(value: int) -> str:
+    """The number of decimal digits of an integer, as text (``"about N"`` beyond 4000)."""
+    if value.bit_length() <= 13_000:  # within Python's limit for int -> str (4300 digits)
+        return str(len(str(abs(value))))
+    return f"about {int(value.bit_length() * math.log10(2)) + 1}"
+
+
+def _container_upto(value: Any, budget: int) -> str:
+    if isinstance(value, dict):
+        head, tail = "{", "}"
+        items: Iterable[Any] = value.items()
+    elif isinstance(value, list):
+        head, tail, items = "[", "]", value
+    elif isinstance(value, tuple):
+        head, tail, items = "(", ",)" if len(value) == 1 else ")", value
+    else:  # a set: {1, 2}; a frozenset: frozenset({1, 2})
+        if not value:
+            return f"{type(value).__name__}()"
+        head = "{" if type(value) is set else f"{type(value).__name__}({{"
+        tail, items = "}" if type(value) is set else "})", value
+    text = head
+    for i, item in enumerate(items):
+        room = budget - len(text)
+        if room <= 0:
+            return text + "..."
+        sep = ", " if i else ""
+        if isinstance(value, dict):
+            k = _repr_upto(item[0], room)
+            part = f"{sep}{k}: {_repr_upto(item[1], room - len(k))}"
+        else:
+            part = sep + _repr_upto(item, room)
+        text += part
+    return text + tail
 
 
 def _as_float(name: str, value: Any) -> float:

@@ -12,7 +12,8 @@ import csv
 import math
 import os
 
-from .errors import InputError, ParameterError
+from ._files import MAX_TEXT_FILE_BYTES, read_text, show_path
+from .errors import ParameterError
 
 __all__ = ["read_number_rows"]
 
@@ -50,21 +51,19 @@ def read_number_rows(
     Raises
     ------
     InputError
-        When the file cannot be read or is not UTF-8 text.
+        When the file cannot be read (not a regular file, larger than 16 MiB:
+        :func:`~flickervideo._files.read_text`) or is not UTF-8 text.
     ParameterError
         ``"{path}, line {n}: ..."`` for a row with too few (or, unless ``extra``, too many)
         cells, a cell that is not a number, a value that is not finite, or a first column that
         does not increase.
     """
-    name = os.fspath(path)
+    name = show_path(path)
+    text = read_text(path, what=f"{what} CSV", limit=MAX_TEXT_FILE_BYTES)
+    lines = (line.split("#", 1)[0] for line in text.split("\n"))
     try:
-        with open(name, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(line.split("#", 1)[0] for line in fh))
-    except OSError as exc:
-        raise InputError(f"{name}: cannot read the {what} CSV: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise InputError(f"{name}: the {what} CSV is not UTF-8 text") from None
-    except csv.Error as exc:
+        rows = list(csv.reader(lines))
+    except csv.Error as exc:  # its wording quotes no content: "line contains NUL"
         raise ParameterError(f"{name}: the {what} CSV cannot be parsed: {exc}") from None
     names = ", ".join(columns)
     count = _WORDS.get(len(columns), str(len(columns)))

@@ -22,7 +22,7 @@ ROOT = Path(str(resources.files("flickervideo")))
 #: scene declaration composes the parameter objects of the physics stages, so it sits after
 #: them (and after io, which reads its images); measure reads frames, render orchestrates.
 STAGES: list[tuple[str, ...]] = [
-    ("_version", "errors", "_checks", "_csv", "_progress"),
+    ("_version", "errors", "_checks", "_csv", "_files", "_progress"),
     ("light",),
     ("timing", "geometry"),
     ("spectral",),

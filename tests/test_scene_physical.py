@@ -1056,7 +1056,7 @@ def test_wrong_types_and_ranges_name_the_key_and_the_value(tmp_path, old, new, p
         ("sensor: [RGGB]", r"sensor: must be a mapping, got a list \['RGGB'\]"),
         ("sensor: {adc: 12}", r"sensor\.adc: must be a mapping, got a number 12"),
         ("sensor: {filters: [R]}", r"sensor\.filters: must be a mapping, got a list"),
-        ("sensor: {filters: {R: 5}}", r"sensor\.filters\.R: must be a name or a mapping"),
+        ("sensor: {filters: {R: 5}}", r"sensor\.filters\.R: must be a mapping \{csv: file\}"),
     ],
 )
 def test_wrong_section_types(tmp_path, section, pattern):
@@ -1172,11 +1172,15 @@ def test_schema_documents_optics_hdr_and_photometry():
         p = where["properties"]
         assert p["luminance_cd_m2"]["exclusiveMinimum"] == 0
         assert p["radiance_w_sr_m2"]["exclusiveMinimum"] == 0
-        string, mapping, null = p["spectrum"]["anyOf"]
+        string, *forms, null = p["spectrum"]["anyOf"]
         assert null == {"type": "null"}  # left out: D65
-        assert string == {"type": "string"}
-        assert set(mapping["properties"]) == {"csv", "cct_k", "peak_nm", "fwhm_nm"}
-        assert mapping["additionalProperties"] is False
+        assert string["type"] == "string" and string["maxLength"] == 100
+        assert [set(f["required"]) for f in forms] == [
+            {"cct_k"}, {"peak_nm", "fwhm_nm"}, {"csv"},
+        ]  # fmt: skip
+        for form in forms:
+            assert set(form["properties"]) == set(form["required"])
+            assert form["additionalProperties"] is False
 
 
 def test_cli_schema_prints_the_physical_keys():

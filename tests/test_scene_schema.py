@@ -5,7 +5,8 @@ Where the expected values come from:
 - the structure of the JSON Schema: JSON Schema draft 2020-12 (``type``, ``properties``,
   ``required``, ``additionalProperties``, ``items``, ``minItems``, ``maxItems``, ``enum``,
   ``const``, ``anyOf``, ``oneOf``, ``$ref``, ``minimum``, ``exclusiveMinimum``, ``maximum``,
-  ``exclusiveMaximum``, ``minLength``) and the scene keys of the README (camera requires
+  ``exclusiveMaximum``, ``minLength``, ``maxLength``, ``pattern``, ``allOf``, ``not``) and the
+  scene keys of the README (camera requires
   width, height, fps and frames; every section is closed, ``additionalProperties: false``);
 - the light kinds: ``flickervideo.light.registry.KINDS``, and each kind's parameters read here
   from the model's dataclass fields with :mod:`dataclasses` (required = no default);
@@ -46,7 +47,7 @@ _KNOWN = {
     "$schema", "$id", "$defs", "$ref", "title", "description", "default",
     "type", "properties", "required", "additionalProperties", "items", "minItems", "maxItems",
     "enum", "const", "anyOf", "oneOf", "minimum", "exclusiveMinimum", "maximum",
-    "exclusiveMaximum", "minLength",
+    "exclusiveMaximum", "minLength", "maxLength", "pattern", "allOf", "not",
 }  # fmt: skip
 
 
@@ -57,9 +58,9 @@ def _keywords(schema: Any, out: set[str]) -> set[str]:
             if k in ("properties", "$defs"):
                 for sub in v.values():
                     _keywords(sub, out)
-            elif k in ("items", "additionalProperties"):
+            elif k in ("items", "additionalProperties", "not"):
                 _keywords(v, out)
-            elif k in ("anyOf", "oneOf"):
+            elif k in ("anyOf", "oneOf", "allOf"):
                 for sub in v:
                     _keywords(sub, out)
     return out
@@ -128,9 +129,9 @@ def test_every_object_of_the_schema_is_closed():
     objs = list(_objects(json_schema()))
     # the scene, camera, optics, background, a light, its circle, an ROI, measure, output,
     # output.display, output.video; sensor, sensor.filters, sensor.adc, hdr, an hdr exposure,
-    # hdr.merge; the mapping form of the 11 spectral specs (background and light spectrum,
-    # sensor qe, 8 filters); and one per light kind
-    assert len(objs) == 11 + 6 + 11 + len(KINDS)
+    # hdr.merge; the mapping forms of the spectral specs (background and light spectrum: 3
+    # each, cct_k, peak_nm + fwhm_nm, csv; sensor qe and 8 filters: csv); one per light kind
+    assert len(objs) == 11 + 6 + 2 * 3 + 1 + 8 + len(KINDS)
     for path, obj in objs:
         assert obj.get("additionalProperties") is False, path
 
@@ -138,8 +139,10 @@ def test_every_object_of_the_schema_is_closed():
 def test_schema_lights_need_exactly_one_shape():
     light = json_schema()["properties"]["lights"]["items"]
     assert light["required"] == ["name", "source"]
-    assert light["oneOf"] == [{"required": ["rect"]}, {"required": ["circle"]},
-                              {"required": ["polygon"]}]  # fmt: skip
+    assert light["oneOf"] == [  # given and not null: a null shape is a shape left out
+        {"required": [k], "properties": {k: {"not": {"type": "null"}}}}
+        for k in ("rect", "circle", "polygon")
+    ]
     assert light["properties"]["rect"]["minItems"] == light["properties"]["rect"]["maxItems"] == 4
     assert light["properties"]["source"] == {"$ref": "#/$defs/source"} | (
         {"description": light["properties"]["source"]["description"]}

@@ -162,7 +162,7 @@ def _vector(name: str, values: npt.ArrayLike) -> FloatArray:
     try:
         arr = np.asarray(values, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a sequence of numbers, got {values!r}") from None
+        raise ParameterError(f"{name} must be a sequence of numbers, got {show(values)}") from None
     if arr.ndim != 1:
         raise ParameterError(f"{name} must be one-dimensional, got shape {arr.shape}")
     bad = np.flatnonzero(~np.isfinite(arr))

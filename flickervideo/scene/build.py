@@ -15,6 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from .._files import MAX_IMAGE_FILE_BYTES, check_input_file
 from ..errors import FlickerVideoError, InputError, ParameterError
 from ..geometry import shape_from_dict
 from ..light.base import Light
@@ -147,6 +148,12 @@ def _background(
     image, encoding = None, None
     if b.image is not None:
         try:
+            check_input_file(
+                base / b.image,
+                what="background image",
+                limit=MAX_IMAGE_FILE_BYTES,
+                missing="image file not found",
+            )
             image, encoding = read_image_linear(
                 base / b.image, encoding=b.image_encoding, shape=(cam.height, cam.width)
             )

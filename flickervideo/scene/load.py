@@ -18,11 +18,12 @@ from pydantic import ValidationError
 
 from ..errors import ParameterError, SceneError
 from .build import build_scene
+from .fields import safe_name
 from .messages import validation_message
 from .model import Scene
 from .shipped import SHIPPED, scene_path
 from .spec import SceneFile
-from .yaml_source import Where, read_yaml
+from .yaml_source import Where, check_document, read_yaml
 
 __all__ = ["DEFAULT_SCENE", "default_scene_path", "load_scene", "scene_from_dict", "with_frames"]
 
@@ -65,7 +66,8 @@ def load_scene(path: str | os.PathLike[str] | None = None) -> Scene:
             f"{p}: a scene file must be a mapping with a 'camera' section, got "
             f"{type(data).__name__}"
         )
-    return _build(data, where, base=p.parent, default_name=p.stem, path=p)
+    name = safe_name(p.stem, fallback="scene")
+    return _build(data, where, base=p.parent, default_name=name, path=p)
 
 
 def scene_from_dict(
@@ -73,9 +75,13 @@ def scene_from_dict(
 ) -> Scene:
     """Validate and resolve a scene given as plain data (the parsed YAML).
 
-    Relative file names (background image, waveform CSV) resolve against ``base``.
+    Relative file names (background image, waveform CSV) resolve against ``base``. ``name`` is
+    the scene's name when ``data`` gives none (made a valid name: letters, digits and ``._-``).
     """
-    return _build(data, Where(None, data), base=Path(base), default_name=name, path=None)
+    where = Where(None, data)
+    check_document(data, where)
+    default = safe_name(name, fallback="scene")
+    return _build(data, where, base=Path(base), default_name=default, path=None)
 
 
 def _build(data: Any, where: Where, *, base: Path, default_name: str, path: Path | None) -> Scene:

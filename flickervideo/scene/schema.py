@@ -12,10 +12,13 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
+import sys
 from typing import Any
 
 from pydantic import BaseModel
 
+from .fields import MAX_INTEGER
 from .sources import SOURCE_MODELS
 from .spec import SceneFile
 
@@ -31,7 +34,8 @@ def _tidy(node: Any, defs: dict[str, Any]) -> Any:
     """Inline section references, mark the source union, fold nullable anyOf, drop titles.
 
     Also names the bounds of nullable numbers as JSON Schema does, and drops null defaults (a
-    key that may be left out).
+    key that may be left out) and infinite ones (which JSON cannot write; the description says
+    what ``.inf`` means).
     """
     if isinstance(node, list):
         return [_tidy(v, defs) for v in node]
@@ -48,8 +52,19 @@ def _tidy(node: Any, defs: dict[str, Any]) -> Any:
     out = {
         _BOUNDS.get(k, k): _tidy(v, defs)
         for k, v in node.items()
-        if k != "title" and not (k == "default" and v is None)
+        if k != "title" and not (k == "default" and _no_default(v)) and k not in _BOUNDS
     }
+    # a field's own bound wins over the range of its type (an Integer's 2^53 - 1)
+    out |= {_BOUNDS[k]: v for k, v in node.items() if k in _BOUNDS}
+    for exclusive, inclusive, sign in (
+        ("exclusiveMinimum", "minimum", -1),
+        ("exclusiveMaximum", "maximum", 1),
+    ):
+        if exclusive in out and out.get(inclusive) in (
+            sign * MAX_INTEGER,
+            sign * sys.float_info.max,
+        ):
+            del out[inclusive]  # the type's range beside a field's own exclusive bound
     options = out.get("anyOf")
     if isinstance(options, list) and len(options) == 2 and {"type": "null"} in options:
         other = next(o for o in options if o != {"type": "null"})
@@ -57,6 +72,11 @@ def _tidy(node: Any, defs: dict[str, Any]) -> Any:
             del out["anyOf"]
             return other | out | {"type": [other["type"], "null"]}
     return out
+
+
+def _no_default(value: Any) -> bool:
+    """A default JSON cannot write: none (a key left out) or inf (``full_well: .inf``)."""
+    return value is None or (isinstance(value, float) and not math.isfinite(value))
 
 
 def _null_is_empty(node: Any) -> None:
@@ -72,8 +92,8 @@ def _null_is_empty(node: Any) -> None:
     if not isinstance(node, dict):
         return
     for sub in node.get("properties", {}).values():
-        if sub.get("type") == "object" and "required" not in sub:
-            sub["type"] = ["object", "null"]
+        if sub.get("type") == "object" and "properties" in sub and "required" not in sub:
+            sub["type"] = ["object", "null"]  # a section (not a free mapping: axes, ranges)
     for v in node.values():
         _null_is_empty(v)
 
@@ -108,8 +128,6 @@ def _schema() -> dict[str, Any]:
         description="A scene file: camera, background, light patches and ROIs.",
         id_="https://flickervideo.example/scene.schema.json",
     )
-    light = schema["properties"]["lights"]["items"]
-    light["oneOf"] = [{"required": [s]} for s in ("rect", "circle", "polygon")]
     return schema
 
 

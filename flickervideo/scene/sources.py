@@ -13,13 +13,13 @@ from __future__ import annotations
 import dataclasses
 from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
-from pydantic import BeforeValidator, Field, create_model, model_validator
+from pydantic import BeforeValidator, ConfigDict, Field, create_model, model_validator
 
-from .._checks import nearest
+from .._checks import nearest, show
 from ..light.ac import DIMMINGS, RECTIFICATIONS
 from ..light.pwm import EDGES
 from ..light.registry import KINDS
-from .fields import Number, Section, Text, choice, describe, fail
+from .fields import FilePath, Number, Section, Text, choice, describe, fail, given
 
 __all__ = ["SOURCE_MODELS", "Source", "SourceSection", "source_keys"]
 
@@ -35,7 +35,7 @@ class SourceSection(Section):
 
     @classmethod
     def unknown_key_label(cls, data: dict[str, Any]) -> str:  # noqa: D102
-        return f"unknown parameter of a {data.get('kind')!r} source"
+        return f"unknown parameter of a {show(data.get('kind'))} source"
 
     @classmethod
     def valid_keys_label(cls) -> str:  # noqa: D102
@@ -43,6 +43,15 @@ class SourceSection(Section):
 
 
 class _TabulatedSection(SourceSection):
+    model_config = ConfigDict(
+        json_schema_extra={
+            "oneOf": [
+                {"allOf": [given("csv"), {"not": given("time_s")}, {"not": given("level")}]},
+                {"allOf": [given("time_s"), given("level"), {"not": given("csv")}]},
+            ]
+        }
+    )
+
     @model_validator(mode="after")
     def _samples_or_csv(self) -> _TabulatedSection:
         has_csv = getattr(self, "csv", None) is not None
@@ -83,7 +92,7 @@ def _model(kind: str) -> type[SourceSection]:
     base: type[SourceSection] = SourceSection
     if kind == "tabulated":
         fields["csv"] = (
-            Text | None,
+            FilePath | None,
             Field(None, description="CSV file with columns time_s, level (relative to the scene)"),
         )
         base = _TabulatedSection
@@ -107,7 +116,7 @@ def _head(value: Any) -> Any:
         more = f" (did you mean {hint!r}?)" if hint else ""
         if not isinstance(kind, str) or not kind:
             raise fail(f"must be a non-empty string, got {describe(kind)}", key="kind")
-        raise fail(f"{kind!r} is invalid, it must be one of ({listed}){more}", key="kind")
+        raise fail(f"{show(kind)} is invalid, it must be one of ({listed}){more}", key="kind")
     return value
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from ..io.formats import EXR_COMPRESSIONS, FORMATS, X264_PRESETS
 from ..isp.display import TRANSFERS
@@ -26,14 +26,20 @@ from ..sensor.hdr import HDR_TIMINGS
 from ..sensor.pixel import TYPICAL_PIXEL
 from .fields import (
     CurveSpec,
+    FilePath,
     Flag,
     Integer,
+    Label,
+    Name,
     Number,
     NumberOrAuto,
     Point,
+    QESpec,
     Section,
+    SpectrumSpec,
     Text,
     choice,
+    exactly_one,
     field,
 )
 from .sources import Source
@@ -104,7 +110,7 @@ class _Photometry(Section):
     radiance_w_sr_m2: Number | None = field(
         "radiance at light level 1, W/(sr m^2), instead of luminance", None, gt=0
     )
-    spectrum: CurveSpec | None = field(
+    spectrum: SpectrumSpec | None = field(
         "a colour-science SPD name, {cct_k: K}, {peak_nm: nm, fwhm_nm: nm} or {csv: file} "
         "(default D65)",
         None,
@@ -119,7 +125,7 @@ class BackgroundSpec(_Photometry):
         None,
         ge=0,
     )
-    image: Text | None = field(
+    image: FilePath | None = field(
         "PNG, TIFF or EXR file (relative to the scene file), resized to the frame; its linear "
         "values scale the level",
         None,
@@ -141,7 +147,9 @@ class CircleSpec(Section):
 class LightSpec(_Photometry):
     """A light patch: a shape on the image and the light model that drives it."""
 
-    name: Text = field("unique name of the light")
+    model_config = ConfigDict(json_schema_extra=exactly_one("rect", "circle", "polygon"))
+
+    name: Label = field("unique name of the light")
     rect: Annotated[list[Number], Field(min_length=4, max_length=4)] | None = field(
         "[x, y, width, height] in pixels, x = left column, y = top row", None
     )
@@ -156,12 +164,12 @@ class LightSpec(_Photometry):
 class RoiSpec(Section):
     """A measurement region ``frame[y:y+height, x:x+width]``."""
 
-    name: Text = field("unique ROI name")
+    name: Label = field("unique ROI name")
     x: Integer = field("left column", ge=0)
     y: Integer = field("top row", ge=0)
     width: Integer = field("width in columns", ge=1)
     height: Integer = field("height in rows", ge=1)
-    light: Text | None = field("the light this ROI watches (informative)", None)
+    light: Label | None = field("the light this ROI watches (informative)", None)
 
 
 class MeasureSpec(Section):
@@ -174,8 +182,8 @@ class MeasureSpec(Section):
     reference_on_frames: FrameRange | None = field(
         "frames [A, B) whose mean is X_ref,on: A included, B excluded", None
     )
-    reference_off_roi: Text | None = field("ROI whose mean is X_ref,off", None)
-    reference_on_roi: Text | None = field("ROI whose mean is X_ref,on", None)
+    reference_off_roi: Label | None = field("ROI whose mean is X_ref,off", None)
+    reference_on_roi: Label | None = field("ROI whose mean is X_ref,on", None)
     threshold: Number = field("FDI Weber threshold", 0.1, ge=0)
     delta: Number = field("MMP tolerance", 0.1, ge=0)
 
@@ -273,12 +281,12 @@ class SensorSpec(Section):
     """A physical sensor: spectra, CFA, noise, ADC (defaults: a typical automotive pixel)."""
 
     pixel_pitch_um: Number = field("pixel pitch, um", 3.0, gt=0)
-    cfa: Text = field(
+    cfa: Label = field(
         "colour filter array: RGGB, GRBG, GBRG, BGGR, RCCC, RCCB, RCCG, RGBC, mono, or a custom "
         "2x2/4x4 string such as RCCB, read row by row",
         "RGGB",
     )
-    qe: CurveSpec = field("quantum efficiency: silicon (default) or {csv: file}", "silicon")
+    qe: QESpec = field("quantum efficiency: silicon (default) or {csv: file}", "silicon")
     filters: FiltersSpec = field(
         "measured filter curves per channel kind, {R: {csv: file}, ...}", FiltersSpec
     )
@@ -347,7 +355,11 @@ class HDRSpec(Section):
 class SceneFile(Section):
     """A scene file: camera, background, light patches and ROIs."""
 
-    name: Text | None = field("scene name (default: the file name without extension)", None)
+    name: Name | None = field(
+        "scene name, and the name of its output folder: at most 100 letters, digits and . _ - "
+        "starting with a letter or digit; default: the file name without extension (made one)",
+        None,
+    )
     description: Text | None = field("free text", None)
     seed: Integer = field("seed of every random generator of a run", 0, ge=0)
     camera: CameraSpec = field("sensor geometry and timing")

@@ -98,7 +98,7 @@ def csv_curve(
     extra = sorted(set(spec) - {"csv"}, key=str)
     if extra or "csv" not in spec:
         raise ParameterError(
-            f'{param} must be {{"csv": "file.csv"}}, got keys {sorted(spec, key=str)!r}'
+            f'{param} must be {{"csv": "file.csv"}}, got keys {show(sorted(spec, key=str))}'
         )
     file = spec["csv"]
     if not isinstance(file, str | os.PathLike):
@@ -114,9 +114,9 @@ def check_wavelengths(name: str, wavelengths_nm: npt.ArrayLike | None) -> FloatA
     try:
         arr = np.asarray(wavelengths_nm, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be numbers, got {wavelengths_nm!r}") from None
+        raise ParameterError(f"{name} must be numbers, got {show(wavelengths_nm)}") from None
     if arr.ndim != 1 or arr.size == 0:
         raise ParameterError(f"{name} must be a non-empty 1-D array, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ParameterError(f"{name} must be finite, got {wavelengths_nm!r}")
+        raise ParameterError(f"{name} must be finite, got {show(wavelengths_nm)}")
     return arr

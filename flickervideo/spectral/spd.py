@@ -257,11 +257,11 @@ def _from_mapping(spec: Mapping[str, Any], base: str | os.PathLike[str]) -> Floa
     unknown = sorted(str(k) for k in keys - _KNOWN_KEYS)
     if unknown:
         raise ParameterError(
-            f"spectrum has unknown keys {unknown!r}; valid forms: " + "; ".join(SPECTRUM_FORMS)
+            f"spectrum has unknown keys {show(unknown)}; valid forms: " + "; ".join(SPECTRUM_FORMS)
         )
     if keys not in _FORM_KEYS:
         raise ParameterError(
-            f"spectrum keys {sorted(keys)!r} do not match one form; valid forms: "
+            f"spectrum keys {show(sorted(keys))} do not match one form; valid forms: "
             + "; ".join(SPECTRUM_FORMS)
         )
     if keys == {"cct_k"}:
@@ -317,7 +317,7 @@ def _unknown_name_message(name: str) -> str:
         hint += f'; for a file write {{"csv": "{name}"}}'
     tables = " and ".join(t for t, _ in _named_tables())
     return (
-        f"spectrum {name!r} is not a known SPD name ({hint}); the names are the keys of "
+        f"spectrum {show(name)} is not a known SPD name ({hint}); the names are the keys of "
         f"{tables} (e.g. sorted(colour.SDS_LIGHT_SOURCES))"
     )
 

@@ -1,9 +1,10 @@
 """Load a sweep file: YAML with the line of every key, validated like a scene file.
 
-Exports :func:`load_sweep`, :func:`sweep_from_dict`, :func:`sweep_schema`, :func:`shipped_sweep`
-and :data:`SHIPPED`. Errors are one line, ``lfm_map.yaml:7: axes.light.frequency_hz: ...``: the
-declaration's (types, bounds, unknown keys), then the space's (paths that name no parameter,
-values of the wrong kind), then the metrics' (names and plug-ins that cannot be imported).
+Exports :func:`load_sweep`, :func:`sweep_from_dict`, :func:`sweep_schema`, :func:`shipped_sweep`,
+:func:`absolute_metric`, :func:`is_sweep_file` and :data:`SHIPPED`. Errors are one line,
+``lfm_map.yaml:7: axes.light.frequency_hz: ...``: the declaration's (types, bounds, unknown
+keys), then the space's (paths that name no parameter, values of the wrong kind), then the
+metrics' (names and plug-ins that cannot be imported).
 """
 
 from __future__ import annotations
@@ -18,16 +19,25 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from ..errors import InputError, ParameterError, SceneError
+from ..errors import FlickerVideoError, InputError, ParameterError, SceneError
 from ..light.tabulated import read_samples
+from ..scene.fields import safe_name
 from ..scene.messages import validation_message
 from ..scene.schema import tidy_schema
-from ..scene.yaml_source import Where, parse_path, read_yaml
+from ..scene.yaml_source import Where, check_document, parse_path, read_yaml
 from .engine import SweepPlan, plan_sweep
 from .space import AxisError
 from .spec import SweepFile
 
-__all__ = ["SHIPPED", "load_sweep", "shipped_sweep", "sweep_from_dict", "sweep_schema"]
+__all__ = [
+    "SHIPPED",
+    "absolute_metric",
+    "is_sweep_file",
+    "load_sweep",
+    "shipped_sweep",
+    "sweep_from_dict",
+    "sweep_schema",
+]
 
 #: The folder of the sweep files shipped with the package.
 SHIPPED = Path(str(resources.files("flickervideo") / "sweeps"))
@@ -50,10 +60,10 @@ def load_sweep(path: str | os.PathLike[str], *, extra_metrics: Sequence[str] = (
     data, where = read_yaml(p, what="sweep")
     if not isinstance(data, dict):
         raise SceneError(f"{p}: a sweep file must be a mapping, got {type(data).__name__}")
-    plan = _plan(data, where, default_name=p.stem, base=p.parent)
+    plan = _plan(data, where, default_name=safe_name(p.stem, fallback="sweep"), base=p.parent)
     if not extra_metrics:
         return plan
-    extra = [_absolute(m, Path.cwd()) for m in extra_metrics]
+    extra = [absolute_metric(m, Path.cwd()) for m in extra_metrics]
     metrics = [*plan.sweep.metrics, *(m for m in extra if m not in plan.sweep.metrics)]
     try:
         return plan_sweep(plan.sweep.model_copy(update={"metrics": metrics}))
@@ -64,8 +74,14 @@ def load_sweep(path: str | os.PathLike[str], *, extra_metrics: Sequence[str] = (
 def sweep_from_dict(
     data: dict[str, Any], *, name: str = "sweep", base: str | os.PathLike[str] | None = None
 ) -> SweepPlan:
-    """Check a sweep given as plain data (the parsed YAML); ``base``: the folder of csv paths."""
-    return _plan(data, Where(None, data, what="sweep"), default_name=name, base=base)
+    """Check a sweep given as plain data (the parsed YAML); ``base``: the folder of csv paths.
+
+    ``name`` is the sweep's name when ``data`` gives none (made a valid name: letters, digits and
+    ``._-``).
+    """
+    where = Where(None, data, what="sweep")
+    check_document(data, where)
+    return _plan(data, where, default_name=safe_name(name, fallback="sweep"), base=base)
 
 
 def _plan(
@@ -77,7 +93,7 @@ def _plan(
         raise validation_message(exc, where) from None
     if sweep.name is None:
         sweep = sweep.model_copy(update={"name": default_name})
-    metrics = [_absolute(m, Path(base or ".")) for m in sweep.metrics]
+    metrics = [absolute_metric(m, Path(base or ".")) for m in sweep.metrics]
     if metrics != sweep.metrics:
         sweep = sweep.model_copy(update={"metrics": metrics})
     light = sweep.light.model_dump(exclude_none=True)
@@ -99,7 +115,21 @@ def _plan(
         raise where.error(parse_path(exc.param), exc.detail) from None
 
 
-def _absolute(metric: str, base: Path) -> str:
+def is_sweep_file(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is a readable sweep file: a mapping with ``axes`` or ``sample``.
+
+    Read as :func:`load_sweep` reads it (a regular file of at most 16 MiB, limits on nesting
+    and aliases), so that asking never blocks on a FIFO nor fails on a hostile file: such a
+    file is not a sweep, and the scene loader then says what is wrong with it.
+    """
+    try:
+        data, _ = read_yaml(Path(path), what="sweep")
+    except FlickerVideoError:
+        return False
+    return isinstance(data, dict) and ("axes" in data or "sample" in data)
+
+
+def absolute_metric(metric: str, base: Path) -> str:
     """A plug-in from a .py file with its path made absolute (from ``base``).
 
     Workers in other folders then find it; names and module plug-ins stay as they are.

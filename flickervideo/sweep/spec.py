@@ -14,17 +14,21 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from ..metrics.references import MMP_REFERENCES
 from ..scene.fields import (
+    FilePath,
     Flag,
     Integer,
+    Label,
+    Name,
     Number,
     NumberOrInf,
     Section,
     Text,
     choice,
+    exactly_one,
     fail,
     field,
     one_of_shapes,
@@ -130,6 +134,8 @@ class PixelSpec(Section):
 class AxisSpec(Section):
     """A generated axis: exactly one of linspace, logspace, arange."""
 
+    model_config = ConfigDict(json_schema_extra=exactly_one("linspace", "logspace", "arange"))
+
     linspace: Annotated[list[Number], Field(min_length=3, max_length=3)] | None = field(
         "[start, stop, num]: num values, evenly spaced, stop included", None
     )
@@ -152,7 +158,7 @@ class AxisSpec(Section):
 
 
 AxisValues = one_of_shapes(
-    {"values": Annotated[list[Number | Text], Field(min_length=1)], "spec": AxisSpec},
+    {"values": Annotated[list[Number | Label], Field(min_length=1)], "spec": AxisSpec},
     lambda v: (
         "values" if isinstance(v, list) else "spec" if isinstance(v, dict | AxisSpec) else None
     ),
@@ -195,7 +201,13 @@ class MeasureSweepSpec(Section):
 class SweepFile(Section):
     """A sweep: a light, a camera, a pixel, the configurations and the metrics."""
 
-    name: Text | None = field("sweep name (default: the file name without extension)", None)
+    model_config = ConfigDict(json_schema_extra=exactly_one("axes", "sample"))
+
+    name: Name | None = field(
+        "sweep name, and the name of its output folder: at most 100 letters, digits and . _ - "
+        "starting with a letter or digit; default: the file name without extension (made one)",
+        None,
+    )
     description: Text | None = field("free text", None)
     light: Source = field("the light of every configuration (kind and parameters)")
     camera: CameraSweepSpec = field("the camera of every configuration")
@@ -204,7 +216,7 @@ class SweepFile(Section):
         "a grid: parameter path -> values, C order (the last axis fastest)", None
     )
     sample: SampleSpec | None = field("points in a box instead of a grid", None)
-    metrics: Annotated[list[Text], Field(min_length=1)] = field(
+    metrics: Annotated[list[FilePath], Field(min_length=1)] = field(
         "metrics: built-in names and MODULE:FUNCTION plug-ins", list(DEFAULT_METRICS)
     )
     measure: MeasureSweepSpec = field("thresholds and references", MeasureSweepSpec)
