@@ -170,11 +170,12 @@ def test_subprocess_run_and_clean_rerun(tmp_path, cli_out):
     results = (out / "results.csv").read_bytes()
     assert results == (cli_out[0] / "results.csv").read_bytes()
     assert json.loads((out / "study.json").read_text())["command"][-1] == "-q"
-    # a re-run replaces the earlier study folder whole: a stale file does not survive
-    (out / "stale.txt").write_text("left from before")
+    # a re-run replaces the earlier study folder whole: a stale file of the study's own kinds
+    # (a figure of an earlier grid) does not survive
+    (out / "stale.png").write_text("left from before")
     rc, _, stderr = run_cli(["study", "p2020", "-o", str(out), *GRID_ARGS, "-q"])
     assert rc == 0, stderr
-    assert not (out / "stale.txt").exists()
+    assert not (out / "stale.png").exists()
     assert (out / "results.csv").read_bytes() == results
     assert _leftovers(tmp_path) == []
     assert {p.name for p in out.iterdir()} == {p.name for p in cli_out[0].iterdir()}

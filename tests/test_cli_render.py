@@ -179,12 +179,12 @@ def test_rerender_replaces_an_earlier_render(tmp_path):
     scene = _scene(tmp_path)
     out = tmp_path / "out"
     assert run_cli(["render", str(scene), "-o", str(out), "-q", "--format", "exr"])[0] == 0
-    (out / "stale.txt").write_text("left from before")
+    (out / "report.html").write_text("left from before")  # a file a render folder may hold
     first = json.loads((out / "run.json").read_text())
     assert first["timing"]["frames"] == 10
     assert run_cli(["render", str(scene), "-o", str(out), "-q", "--frames", "4",
                  "--format", "exr,mkv"])[0] == 0  # fmt: skip
-    assert not (out / "stale.txt").exists()
+    assert not (out / "report.html").exists()
     assert len(list((out / "frames").iterdir())) == 4
     assert (out / "video_lossless.mkv").is_file()
     assert json.loads((out / "run.json").read_text())["timing"]["frames"] == 4

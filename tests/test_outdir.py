@@ -1,9 +1,9 @@
 """Tests of output folders that appear whole or not at all, and of the JSON provenance writer.
 
 Expected behaviour comes from the docstring of flickervideo/io/outdir.py and DESIGN.md
-("Files appear whole or not at all"): an earlier output (holding the marker) is replaced, a
-folder of anything else is refused unless ``overwrite``, a failure leaves the target as it was
-and no temporary folder behind.
+("Files appear whole or not at all"): an earlier output (its record names the kind, and it holds
+only the kind's files) is replaced, a folder of anything else is refused unless ``overwrite``, a
+failure leaves the target as it was and no temporary folder behind.
 """
 
 from __future__ import annotations
@@ -20,8 +20,12 @@ import pytest
 from flickervideo import __version__
 from flickervideo.errors import InputError
 from flickervideo.io import output_folder, provenance, write_json
+from flickervideo.io.outkind import OutputKind
 
 MARKER = "run.json"
+#: An output kind of these tests: its record, and any ``*.txt`` file.
+KIND = OutputKind(name="test", marker=MARKER, kind="flickervideo test", files=(r"[a-z]+\.txt",))
+RECORD = json.dumps({"kind": "flickervideo test", "software": {"flickervideo": __version__}})
 
 
 def _leftovers(parent: Path, name: str) -> list[str]:
@@ -30,9 +34,9 @@ def _leftovers(parent: Path, name: str) -> list[str]:
 
 
 def _write_output(target: Path, text: str, **kw) -> None:
-    with output_folder(target, marker=MARKER, **kw) as tmp:
+    with output_folder(target, kind=KIND, **kw) as tmp:
         assert tmp.parent == target.parent and tmp != target
-        (tmp / MARKER).write_text("{}")
+        (tmp / MARKER).write_text(RECORD)
         (tmp / "data.txt").write_text(text)
 
 
@@ -46,8 +50,8 @@ def test_new_folder_is_created(tmp_path):
 
 def test_nothing_appears_until_the_block_ends(tmp_path):
     target = tmp_path / "out"
-    with output_folder(target, marker=MARKER) as tmp:
-        (tmp / MARKER).write_text("{}")
+    with output_folder(target, kind=KIND) as tmp:
+        (tmp / MARKER).write_text(RECORD)
         assert not target.exists()  # work goes to a hidden temporary folder beside the target
         assert tmp.parent == tmp_path and tmp.name.startswith(".out.partial-")
     assert target.is_dir() and not tmp.exists()
@@ -56,7 +60,7 @@ def test_nothing_appears_until_the_block_ends(tmp_path):
 def test_earlier_output_is_replaced_whole(tmp_path):
     target = tmp_path / "out"
     _write_output(target, "one")
-    (target / "stale.txt").write_text("from the first run")
+    (target / "stale.txt").write_text("from the first run")  # a file of the kind's own
     _write_output(target, "two")
     assert (target / "data.txt").read_text() == "two"
     assert not (target / "stale.txt").exists()  # replaced, not merged
@@ -99,7 +103,7 @@ def test_marker_must_be_a_file(tmp_path):
 @pytest.mark.parametrize("exc", [RuntimeError("boom"), KeyboardInterrupt()])
 def test_failure_inside_the_block_leaves_no_partial_folder(tmp_path, exc):
     target = tmp_path / "out"
-    with pytest.raises(type(exc)), output_folder(target, marker=MARKER) as tmp:
+    with pytest.raises(type(exc)), output_folder(target, kind=KIND) as tmp:
         (tmp / "half.txt").write_text("half")
         raise exc
     assert not target.exists()
@@ -111,8 +115,8 @@ def test_failure_leaves_the_old_folder_intact(tmp_path):
     target = tmp_path / "out"
     _write_output(target, "one")
     before = {p.name: p.read_bytes() for p in target.iterdir()}
-    with pytest.raises(ValueError, match="boom"), output_folder(target, marker=MARKER) as tmp:
-        (tmp / MARKER).write_text("{}")
+    with pytest.raises(ValueError, match="boom"), output_folder(target, kind=KIND) as tmp:
+        (tmp / MARKER).write_text(RECORD)
         (tmp / "data.txt").write_text("two")
         raise ValueError("boom")
     assert {p.name: p.read_bytes() for p in target.iterdir()} == before
@@ -134,9 +138,9 @@ def test_input_error_is_an_os_error_and_package_error(tmp_path):
 
     target = tmp_path / "f"
     target.write_text("x")
-    with pytest.raises(OSError), output_folder(target, marker=MARKER):
+    with pytest.raises(OSError), output_folder(target, kind=KIND):
         pass
-    with pytest.raises(FlickerVideoError), output_folder(target, marker=MARKER):
+    with pytest.raises(FlickerVideoError), output_folder(target, kind=KIND):
         pass
 
 

@@ -4,7 +4,17 @@ from __future__ import annotations
 
 import argparse
 
-__all__ = ["add_output", "add_overwrite", "add_quiet", "floats", "frame_range", "names"]
+__all__ = [
+    "add_metric",
+    "add_output",
+    "add_overwrite",
+    "add_quiet",
+    "floats",
+    "frame_range",
+    "interrupt_status",
+    "interrupted_by",
+    "names",
+]
 
 
 def floats(text: str) -> tuple[float, ...]:
@@ -68,3 +78,14 @@ def add_metric(p: argparse.ArgumentParser, where: str) -> None:
 def add_quiet(p: argparse.ArgumentParser, what: str = "no progress bar") -> None:
     """``-q/--quiet``."""
     p.add_argument("-q", "--quiet", action="store_true", help=what)
+
+
+def interrupted_by(exc: BaseException) -> str:
+    """`` by SIGTERM`` for a run a signal stopped (``""`` for Ctrl-C or an unknown cause)."""
+    name = getattr(exc, "name", None)
+    return f" by {name}" if name and name != "SIGINT" else ""
+
+
+def interrupt_status(exc: BaseException) -> int:
+    """The exit status of a run that ``exc`` stopped: 128 + the signal's number (130: Ctrl-C)."""
+    return int(getattr(exc, "exit_status", 130))

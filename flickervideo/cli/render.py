@@ -7,7 +7,15 @@ import sys
 from pathlib import Path
 
 from .._progress import Progress
-from ._args import add_metric, add_output, add_overwrite, add_quiet, names
+from ._args import (
+    add_metric,
+    add_output,
+    add_overwrite,
+    add_quiet,
+    interrupt_status,
+    interrupted_by,
+    names,
+)
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
@@ -75,12 +83,12 @@ def run(args: argparse.Namespace) -> int:
                 command=args.command_line,
                 metrics=args.metric,
             )
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:
             print(
-                f"\nflickervideo: render interrupted; nothing was written to {out} (an earlier "
-                "render there is unchanged)",
+                f"\nflickervideo: render interrupted{interrupted_by(exc)}; nothing was written to "
+                f"{out} (an earlier render there is unchanged)",
                 file=sys.stderr,
             )
-            return 130
+            return interrupt_status(exc)
     print(f"wrote {res.folder}/ ({', '.join(res.files)})")
     return 0

@@ -7,7 +7,14 @@ import sys
 from pathlib import Path
 
 from .._progress import Progress
-from ._args import add_metric, add_output, add_overwrite, add_quiet
+from ._args import (
+    add_metric,
+    add_output,
+    add_overwrite,
+    add_quiet,
+    interrupt_status,
+    interrupted_by,
+)
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
@@ -78,13 +85,13 @@ def run(args: argparse.Namespace) -> int:
                 command=args.command_line,
                 report=write_report,
             )
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:
             print(
-                f"\nflickervideo: sweep interrupted; finished chunks are kept for --resume "
-                f"(nothing was written to {out})",
+                f"\nflickervideo: sweep interrupted{interrupted_by(exc)}; finished chunks are "
+                f"kept for --resume (nothing was written to {out})",
                 file=sys.stderr,
             )
-            return 130
+            return interrupt_status(exc)
     rate = res.evaluated / res.seconds if res.seconds > 0 else float("inf")
     print(f"wrote {res.folder}/ ({res.n} configurations, {rate:,.0f} per second, {res.engine})")
     return 0

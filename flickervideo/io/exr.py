@@ -125,7 +125,13 @@ def write_exr(
     target = Path(path)
     try:
         with atomic_path(target) as tmp, OpenEXR.File(header, pixels) as f:
-            f.write(str(tmp))
+            if _text(tmp):
+                f.write(str(tmp))
+            else:  # the bindings take only UTF-8 paths: encode in memory, write from Python
+                buffer = io.BytesIO()
+                f.write(buffer)
+                with open(tmp, "wb") as fh:
+                    fh.write(buffer.getbuffer())
     except (OSError, RuntimeError) as exc:
         raise InputError(f"{target}: cannot write the EXR file: {exc}") from exc
 
@@ -167,7 +173,7 @@ def read_exr(path: PathLike) -> tuple[dict[str, npt.NDArray[np.float32]], dict[s
     try:
         with (
             contextlib.redirect_stdout(said),
-            OpenEXR.File(str(source), separate_channels=True) as f,
+            OpenEXR.File(_readable(source), separate_channels=True) as f,
         ):
             # Copy out inside the block: closing the File releases its header and pixels.
             attributes = {str(k): _plain(k, v) for k, v in f.header().items()}
@@ -182,6 +188,23 @@ def read_exr(path: PathLike) -> tuple[dict[str, npt.NDArray[np.float32]], dict[s
         detail = said.getvalue().strip() or str(exc)
         raise InputError(f"{source}: cannot read as an EXR file: {detail}") from None
     return out, attributes
+
+
+def _text(path: Path) -> bool:
+    """Whether ``path`` is valid UTF-8 (the OpenEXR bindings take no other path)."""
+    try:
+        os.fspath(path).encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
+def _readable(source: Path) -> str | io.BytesIO:
+    """``source`` as the bindings can open it: its path, or its bytes for a non-UTF-8 path."""
+    if _text(source):
+        return str(source)
+    with open(source, "rb") as fh:
+        return io.BytesIO(fh.read())
 
 
 def _check_channels(channels: Mapping[str, npt.ArrayLike]) -> dict[str, npt.NDArray[np.float32]]:

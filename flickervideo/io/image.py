@@ -63,7 +63,9 @@ def read_image_linear(
             img = next(iter(channels.values())).astype(np.float64)
         enc = "linear"
     elif ext in (".png", ".tif", ".tiff"):
-        raw = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
+        # decoded from bytes read by Python: OpenCV's own reader takes only some paths
+        data = np.fromfile(p, dtype=np.uint8)
+        raw = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
         if raw is None:
             raise InputError(f"{p}: cannot decode the image")
         if raw.dtype == np.uint8:

@@ -99,7 +99,7 @@ def timeseries_figure(result: MeasureResult) -> Figure:
         f" (first {MAX_PANELS} of {len(labels)} series; all in timeseries.csv)"
     )  # fmt: skip
     fig.suptitle(
-        f"ROI time series{more}: {os.path.basename(str(result.source['input']))}",
+        f"ROI time series{more}: {_shown_name(str(result.source['input']))}",
         fontsize="medium",
     )
     fig.supylabel(
@@ -110,6 +110,12 @@ def timeseries_figure(result: MeasureResult) -> Figure:
     if handles:
         fig.legend(handles, names, loc="outside lower center", ncols=3, fontsize="small")
     return fig
+
+
+def _shown_name(path: str) -> str:
+    """The last part of ``path`` as text a font can draw (bytes that are not UTF-8 as U+FFFD)."""
+    name = os.path.basename(path)
+    return name.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
 
 
 def _bars(ax: Axes, values: list[float | None], title: str) -> None:

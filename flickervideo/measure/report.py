@@ -11,16 +11,32 @@ from __future__ import annotations
 
 import csv
 import os
+from collections.abc import Iterable
 from pathlib import Path
 
 from ..io.frame_source import FrameSource
-from ..io.outdir import output_folder
+from ..io.outdir import OutputKind, output_folder
 from ..io.provenance import provenance, write_json
 from .core import MeasureResult
 
-__all__ = ["MARKER", "write_measure_report"]
+__all__ = ["MARKER", "OUTPUT", "write_measure_report"]
 
 MARKER = "metrics.json"
+#: A measurement folder, as an earlier one is recognised: ``metrics.json`` of flickervideo
+#: (its ``kind`` is the input's: render, video, ...), the series and figures, and the page
+#: ``flickervideo report`` adds.
+OUTPUT = OutputKind(
+    name="measurement",
+    marker=MARKER,
+    keys=("rois", "notes", "input"),
+    files=(
+        r"timeseries\.csv",
+        r"timeseries\.png",
+        r"metrics\.png",
+        r"rois\.png",
+        r"report\.html",
+    ),
+)
 
 
 def write_measure_report(
@@ -30,13 +46,20 @@ def write_measure_report(
     *,
     overwrite: bool = False,
     command: list[str] | None = None,
+    inputs: Iterable[str | os.PathLike[str]] = (),
 ) -> Path:
-    """Write ``timeseries.csv``, ``metrics.json``, the plots and a frame with the ROIs drawn."""
+    """Write ``timeseries.csv``, ``metrics.json``, the plots and a frame with the ROIs drawn.
+
+    The folder may not hold the measured input (``src.path``) or any of ``inputs`` (the ROI
+    file, ...); an earlier measurement there (:data:`OUTPUT`) is replaced, anything else only
+    with ``overwrite``.
+    """
     from .plots import metrics_figure, rois_image, timeseries_figure  # matplotlib: on use
 
     target = Path(out_dir)
     names = [r["name"] for r in result.rois]
-    with output_folder(target, marker=MARKER, overwrite=overwrite) as tmp:
+    protected = [src.path, *inputs]
+    with output_folder(target, kind=OUTPUT, overwrite=overwrite, inputs=protected) as tmp:
         with open(tmp / "timeseries.csv", "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(["frame", *names])

@@ -13,13 +13,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..io import output_folder, provenance, write_json
+from ..io import provenance, write_json
+from ..io.outdir import OutputKind, output_folder
 from ..metrics import MMP_REFERENCES
 from .figures import metric_figure, signal_figure, waveform_figure
 from .p2020 import StudyResult
 from .summary import summary_markdown
 
-__all__ = ["RESULT_COLUMNS", "planned_files", "write_p2020_report"]
+__all__ = ["OUTPUT", "RESULT_COLUMNS", "planned_files", "write_p2020_report"]
 
 #: Columns of ``results.csv``, in order. ``x_*`` are in au (level x ms); metrics are fractions;
 #: ``*_phase_avg`` are the values over uniformly distributed exposure phase.
@@ -52,6 +53,14 @@ RESULT_COLUMNS = (
 )
 
 MARKER = "study.json"
+#: A study folder, as an earlier one is recognised: its record, the table, the summary and
+#: the figures.
+OUTPUT = OutputKind(
+    name="study",
+    marker=MARKER,
+    kind="flickervideo study p2020",
+    files=(r"results\.csv", r"summary\.md", r"[^/]+\.png"),
+)
 
 # The paper's example configurations: (frequency, duty, exposure) -> figure numbers.
 _PAPER_WAVEFORMS = {
@@ -134,7 +143,7 @@ def write_p2020_report(
     cfg = study.config
     tick = progress or (lambda: None)
     target = Path(out_dir)
-    with output_folder(target, marker=MARKER, overwrite=overwrite) as tmp:
+    with output_folder(target, kind=OUTPUT, overwrite=overwrite) as tmp:
         with open(tmp / "results.csv", "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(RESULT_COLUMNS)

@@ -5,11 +5,13 @@ into chunks of ids (``chunk_size``); each chunk is one vectorised evaluation
 (:func:`~flickervideo.sweep.evaluate_chunk`) and one Parquet part, ``results/part-NNNNNN.parquet``,
 written atomically by the client as chunks come back (the workers need no shared file system).
 The folder is built under ``.<name>.sweep-partial`` beside the target and moved into place when
-complete, so it appears whole or not at all; a killed sweep leaves that partial folder, which
-``resume`` continues from its finished parts (the result is identical to an uninterrupted run:
-a configuration's numbers depend on its id alone). With ``workers=1`` everything runs in this
-process; with N > 1 a local cluster of N worker processes (``dask.distributed.LocalCluster``);
-with a ``scheduler`` address the chunks go to that cluster.
+complete, so it appears whole or not at all; the target is locked while a sweep runs (a second
+sweep into it, or onto its partial folder, refuses). A killed sweep leaves that partial folder,
+which is never removed on its own: ``resume`` continues from its finished parts (the result is
+identical to an uninterrupted run: a configuration's numbers depend on its id alone). With
+``workers=1`` everything runs in this process; with N > 1 a local cluster of N worker processes
+(``dask.distributed.LocalCluster``); with a ``scheduler`` address the chunks go to that cluster.
+A full disk is one :class:`~flickervideo.errors.InputError` naming the target.
 """
 
 from __future__ import annotations
@@ -28,14 +30,24 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, ParameterError
-from ..io.outdir import check_target, publish
+from ..io.atomic import hidden_name
+from ..io.outdir import OutputKind, check_target, no_space, publish, remove_stale, reserve
 from ..io.provenance import provenance, write_json
 from .engine import SweepPlan, evaluate_chunk, plan_payload
 
-__all__ = ["MARKER", "SweepResult", "run_sweep"]
+__all__ = ["MARKER", "OUTPUT", "SweepResult", "run_sweep"]
 
 #: The file that marks a folder as a sweep.
 MARKER = "sweep.json"
+#: A sweep folder, as an earlier one is recognised: its record, the Parquet parts, the figures,
+#: the summary and the page ``flickervideo report`` adds.
+OUTPUT = OutputKind(
+    name="sweep",
+    marker=MARKER,
+    kind="flickervideo sweep",
+    files=(r"summary\.md", r"report\.html"),
+    folders={"results": r"part-\d{6}\.parquet", "figures": r"[^/]+\.png"},
+)
 _PARTIAL = "sweep-partial"
 #: Above this many configurations, or a quarter of the free disk, a sweep needs ``yes``.
 _MAX_CONFIGS = 50_000_000
@@ -81,8 +93,12 @@ def _write_part(folder: Path, index: int, data: bytes | Any) -> None:
     table = pa.ipc.open_stream(data).read_all() if isinstance(data, bytes) else data
     final = folder / f"part-{index:06d}.parquet"
     tmp = folder / f".part-{index:06d}.parquet.partial"
-    pq.write_table(table, tmp)
-    os.replace(tmp, final)
+    try:
+        pq.write_table(table, tmp)
+        os.replace(tmp, final)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def _chunks(n: int, size: int) -> list[tuple[int, int, int]]:
@@ -123,11 +139,12 @@ def _check_size(plan: SweepPlan, target: Path, yes: bool) -> None:
 
 
 def _start(
-    plan: SweepPlan, target: Path, *, resume: bool, overwrite: bool
+    plan: SweepPlan, target: Path, real: Path, *, resume: bool, overwrite: bool
 ) -> tuple[Path, list[tuple[int, int, int]]]:
     """The partial folder (new, or the killed run's when resuming) and the chunks."""
-    check_target(target, marker=MARKER, overwrite=overwrite)
-    partial = target.parent / f".{target.name}.{_PARTIAL}"
+    check_target(target, kind=OUTPUT, overwrite=overwrite, target=real)
+    remove_stale(real)
+    partial = hidden_name(real, _PARTIAL, unique=False)
     chunks = _chunks(plan.n, plan.sweep.chunk_size)
     state = {"fingerprint": _fingerprint(plan), "chunk_size": plan.sweep.chunk_size}
     stamp = partial / "partial.json"
@@ -141,8 +158,12 @@ def _start(
     if resume:
         raise InputError(f"{target}: no unfinished sweep to resume ({partial} does not exist)")
     shutil.rmtree(partial, ignore_errors=True)
-    (partial / "results").mkdir(parents=True)
-    write_json(stamp, state)
+    try:
+        (partial / "results").mkdir(parents=True)
+        write_json(stamp, state)
+    except OSError as exc:
+        _keep_or_remove(partial, exc, target)
+        raise
     return partial, chunks
 
 
@@ -272,7 +293,49 @@ def run_sweep(
         raise ParameterError(f"workers must be >= 1, got {workers}")
     target = Path(out_dir)
     _check_size(plan, target, yes)
-    partial, chunks = _start(plan, target, resume=resume, overwrite=overwrite)
+    check_target(target, kind=OUTPUT, overwrite=overwrite)  # refused before any lock or folder
+    with reserve(target) as real:
+        partial, chunks = _start(plan, target, real, resume=resume, overwrite=overwrite)
+        try:
+            seconds, engine, evaluated = _evaluate(
+                plan, partial, chunks, workers, scheduler, progress
+            )
+            files = [] if report is None else report(plan, partial)
+        except BaseException as exc:
+            _keep_or_remove(partial, exc, target)
+            raise
+        record = {
+            "kind": "flickervideo sweep",
+            "sweep": plan.sweep.model_dump(mode="json"),
+            "configurations": plan.n,
+            "space": plan.space.kind,
+            "axes": list(plan.space.paths),
+            "chunking": {"chunk_size": plan.sweep.chunk_size, "chunks": len(chunks)},
+            "engine": engine,
+            "seconds": seconds,
+            "results": "results/: Parquet, one row per configuration (pandas.read_parquet)",
+            "files": files,
+            **provenance(command=command),
+        }
+        try:
+            write_json(partial / MARKER, record)
+            (partial / "partial.json").unlink()
+            publish(partial, real)
+        except OSError as exc:
+            _keep_or_remove(partial, exc, target)
+            raise
+    return SweepResult(target, plan.n, seconds, engine, evaluated)
+
+
+def _evaluate(
+    plan: SweepPlan,
+    partial: Path,
+    chunks: list[tuple[int, int, int]],
+    workers: int | None,
+    scheduler: str | None,
+    progress: Callable[[int], None] | None,
+) -> tuple[float, str, int]:
+    """Evaluate the chunks without a part into ``partial``: (seconds, engine, configurations)."""
     results = partial / "results"
     done = _done(results, chunks)  # once: each part's metadata read once, not once per chunk
     todo = [c for c in chunks if c[0] not in done]
@@ -280,31 +343,26 @@ def run_sweep(
     t = time.perf_counter()
     if progress is not None:
         progress(plan.n - sum(e - s for _, s, e in todo))
-    try:
-        for i, count, data in stream:
-            _write_part(results, i, data)
-            if progress is not None:
-                progress(count)
-    except BaseException:
-        if not any(results.glob("part-*.parquet")):  # nothing to resume from: leave nothing
-            shutil.rmtree(partial, ignore_errors=True)
-        raise
-    seconds = time.perf_counter() - t
-    files = [] if report is None else report(plan, partial)
-    record = {
-        "kind": "flickervideo sweep",
-        "sweep": plan.sweep.model_dump(mode="json"),
-        "configurations": plan.n,
-        "space": plan.space.kind,
-        "axes": list(plan.space.paths),
-        "chunking": {"chunk_size": plan.sweep.chunk_size, "chunks": len(chunks)},
-        "engine": engine,
-        "seconds": seconds,
-        "results": "results/: Parquet, one row per configuration (pandas.read_parquet)",
-        "files": files,
-        **provenance(command=command),
-    }
-    write_json(partial / MARKER, record)
-    (partial / "partial.json").unlink()
-    publish(partial, target)
-    return SweepResult(target, plan.n, seconds, engine, sum(e - s for _, s, e in todo))
+    for i, count, data in stream:
+        _write_part(results, i, data)
+        if progress is not None:
+            progress(count)
+    return time.perf_counter() - t, engine, sum(e - s for _, s, e in todo)
+
+
+def _keep_or_remove(partial: Path, exc: BaseException, target: Path) -> None:
+    """After a failure: keep the partial folder when it has parts to resume from, else remove it.
+
+    A full disk is reported as such (an :class:`InputError` naming the target).
+    """
+    parts = len(list((partial / "results").glob("part-*.parquet")))
+    if not parts:  # nothing to resume from: leave nothing
+        shutil.rmtree(partial, ignore_errors=True)
+    full = no_space(exc)
+    if full is not None:
+        kept = (
+            f"the {parts} finished chunks are kept in {partial} for --resume"
+            if parts
+            else ("nothing was left behind")
+        )
+        raise InputError(f"{target}: not written: {full}; {kept}") from None
