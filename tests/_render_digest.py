@@ -40,8 +40,8 @@ DIGESTS = Path(__file__).parent / "data" / "render_digests.json"
 FRAMES = 3
 #: Exposure start of the short version, ms (where the scene's lights do something).
 START_MS = {"p2020_chart": 2100.0}
-#: run.json keys that name the time, machine, command, paths or software, not the render.
-VOLATILE = ("created_utc", "platform", "command", "software", "scene_file")
+#: run.json keys that name the time, machine, command, paths, software or threads, not the render.
+VOLATILE = ("created_utc", "platform", "command", "software", "scene_file", "threads")
 
 
 def short_scene(name: str) -> Any:
@@ -95,7 +95,7 @@ def library_versions() -> dict[str, Any]:
     return {"av": av.__version__, "libs": {k: list(v) for k, v in av.library_versions.items()}}
 
 
-def render_digest(name: str, out: Path) -> dict[str, Any]:
+def render_digest(name: str, out: Path, *, threads: int | None = None) -> dict[str, Any]:
     """Render the short version of ``name`` into ``out`` and digest what it wrote."""
     import OpenEXR
 
@@ -103,7 +103,7 @@ def render_digest(name: str, out: Path) -> dict[str, Any]:
 
     scene = short_scene(name)
     with captured_video_codes() as codes:
-        render(scene, out, overwrite=True, command=["digest"])
+        render(scene, out, overwrite=True, command=["digest"], threads=threads)
     exr = hashlib.sha256()
     for f in sorted((out / "frames").glob("*.exr")):
         with OpenEXR.File(str(f), separate_channels=True) as fh:

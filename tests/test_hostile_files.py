@@ -332,12 +332,6 @@ def test_cli_render_of_dev_zero_and_fifo_exits_2_with_one_line(tmp_path, fifo):
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="cli/validate.py asks _is_sweep() with yaml.safe_load before loading: it blocks on "
-    "a FIFO and raises RecursionError on deep nesting; it must call "
-    "flickervideo.sweep.load.is_sweep_file instead (not this change's file)",
-)
 def test_cli_validate_of_a_fifo_and_deep_nesting_exits_2(tmp_path, fifo):
     deep = _write(tmp_path, SCENE + "description: " + "[" * 5000 + "]" * 5000 + "\n", "deep.yaml")
     _one_error_line(_cli(["validate", deep.name], tmp_path))

@@ -440,7 +440,9 @@ def test_run_json_records_scene_versions_seed_and_timing(rendered):
     assert (t["fps"], t["frames"], t["exposure_ms"]) == (30.0, 12, 5.0)
     assert t["line_time_us"] == scene.camera.line_time_us
     assert t["readout_ms"] == pytest.approx(47 * scene.camera.line_time_us / 1000)
-    np.testing.assert_allclose(t["row0_start_s"], np.arange(12) / 30, rtol=0, atol=1e-15)
+    assert "row0_start_s" not in t  # a list as long as the video: the window formula says it
+    assert t["start_ms"] == 0.0 and "k/fps" in t["window"]
+    assert run["threads"] >= 1
     assert run["sources"] == ["background", "dc", "pwm"]
     assert run["outputs"]["formats"] == ["exr", "mp4", "mkv"]
     assert run["outputs"]["exr_compression"] == "zip"
@@ -523,7 +525,7 @@ def test_roi_ground_truth_weights_give_the_roi_mean():
     assert truth["area"] == 80
     for f in iter_frames(plan):
         frame, h = f.channels["Y"], f.row_integrals[0]
-        exact = float(np.sum(h * truth["weights"])) / 80
+        exact = sum(float(h[src] @ w) for src, w in truth["weights"]) / 80
         assert frame[2:10, 6:16].mean(dtype=np.float64) == pytest.approx(exact, rel=4 * F32)
     share = truth["main_source_share"]
     # coverage of x 6..16, y 2..10 by x 8.5.., y 4.25..: 7.5 x 5.75 of 80 pixels

@@ -55,6 +55,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "is said on stderr and in run.json's notes",
     )
     add_metric(p, "on each ROI's exact series, in run.json's ground truth")
+    p.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        metavar="N",
+        help="threads that make and write the frames (default: every core); the files are "
+        "the same whatever N is",
+    )
     add_overwrite(p, "a render")
     add_quiet(p)
     p.set_defaults(run=run)
@@ -82,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
                 progress=bar.update,
                 command=args.command_line,
                 metrics=args.metric,
+                threads=args.threads,
             )
         except KeyboardInterrupt as exc:
             print(

@@ -72,15 +72,13 @@ def _shipped_sweep(name: str) -> bool:
 
 
 def _is_sweep(path: str) -> bool:
-    """Whether the file is a sweep file: a mapping with ``axes`` or ``sample`` at the top."""
-    import yaml
+    """Whether the file is a sweep file: a mapping with ``axes`` or ``sample`` at the top.
 
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = yaml.safe_load(fh)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
-        return False  # the scene loader reports what is wrong with it
-    return isinstance(data, dict) and ("axes" in data or "sample" in data)
+    Asked as the loaders read (never blocking on a FIFO, nor failing on a hostile file).
+    """
+    from ..sweep.load import is_sweep_file
+
+    return is_sweep_file(path)
 
 
 def _validate_sweep(path: str) -> int:

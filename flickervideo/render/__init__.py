@@ -21,21 +21,25 @@ import numpy.typing as npt
 from .._checks import one_of
 from ..errors import ParameterError
 from ..io.formats import FORMATS
+from ..io.interrupts import deferred
 from ..io.outdir import output_folder
-from ..io.writers import WRITERS, FramePlanes, OrderedWriter, WritePlan, Writer
+from ..io.writers import WRITERS, WritePlan, Writer
 from ..metrics import get_metric
 from ..scene.model import Scene
 from .compose import compose, row_integrals
-from .frames import BLOCK_FRAMES, iter_frames
+from .frames import BLOCK_FRAMES, FrameJob, frame_planes, iter_frames, plan_blocks
 from .imaging import AuImaging, Imaging, PhysicalImaging
-from .manifest import MARKER, ManifestWriter
+from .manifest import MARKER, OUTPUT, ManifestWriter
+from .parallel import check_threads, default_threads, run_frames
 from .plan import Layer, RenderPlan, plan_render
 from .truth import RoiTruth, roi_ground_truth
 
 __all__ = [
     "BLOCK_FRAMES",
     "MARKER",
+    "OUTPUT",
     "AuImaging",
+    "FrameJob",
     "Imaging",
     "Layer",
     "PhysicalImaging",
@@ -43,7 +47,10 @@ __all__ = [
     "RenderResult",
     "RoiTruth",
     "compose",
+    "default_threads",
+    "frame_planes",
     "iter_frames",
+    "plan_blocks",
     "plan_render",
     "render",
     "roi_ground_truth",
@@ -80,6 +87,7 @@ def render(
     progress: Callable[[], None] | None = None,
     command: list[str] | None = None,
     metrics: Sequence[str] = (),
+    threads: int | None = None,
 ) -> RenderResult:
     """Render a scene into a folder that appears whole or not at all.
 
@@ -88,7 +96,10 @@ def render(
     scene : Scene
         From :func:`~flickervideo.scene.load_scene`.
     out_dir : path-like
-        The output folder; an earlier render there (it holds ``run.json``) is replaced.
+        The output folder; an earlier render there (:data:`OUTPUT`: its ``run.json`` and only
+        the files a render writes) is replaced. A symbolic link is followed. The folder is
+        locked while the render runs (a second render into it refuses), and may not hold the
+        scene file or a file it reads.
     formats : sequence of {"exr", "mp4", "mkv"}, optional
         Default: the scene's ``output.formats``.
     overwrite : bool
@@ -107,31 +118,73 @@ def render(
         ``roi_series`` is (F, n_roi) in au, or in physical mode the exact mean photo-electrons of
         the first exposure (all exposures are in ``groundtruth.csv``).
     """
+    _check_name(scene)
     fmts = _resolve_formats(scene, formats)
+    n_threads = check_threads(threads)
     extra = [get_metric(m) for m in metrics]
     plan = plan_render(scene)
     plan.imaging.check_formats(fmts)
     truth = RoiTruth.of(plan)
-    manifest = ManifestWriter(plan, truth, fmts, command, extra)
+    manifest = ManifestWriter(plan, truth, fmts, command, extra, threads=n_threads)
     ordered = [f for f in WRITERS if f in fmts]  # the registry's order: exr, mp4, mkv
     writers: list[Writer] = [WRITERS[f]() for f in ordered] + [manifest]
     target = Path(out_dir)
-    with output_folder(target, marker=MARKER, overwrite=overwrite) as tmp:
+    inputs = _scene_files(scene)
+    with output_folder(target, kind=OUTPUT, overwrite=overwrite, inputs=inputs) as tmp:
         write_plan = _write_plan(plan, tmp)
         opened: list[Writer] = []
         try:
             for w in writers:
                 w.open(write_plan)
                 opened.append(w)
-            _run(plan, truth, fmts, opened, progress)
+            run_frames(
+                plan,
+                plan_blocks(plan, truth=truth),
+                opened,
+                display="mp4" in fmts,
+                lossless="mkv" in fmts,
+                threads=n_threads,
+                progress=progress,
+            )
             for w in opened:
                 w.close()
         except BaseException:
-            for w in opened:
-                w.abort()
+            with deferred(reraise=False):  # a second signal does not cut the clean-up short
+                for w in opened:
+                    w.abort()
             raise
     files = (*(WRITERS[f].output for f in ordered), "run.json", "rois.json", "groundtruth.csv")
     return RenderResult(target, files, truth.names, manifest.roi_series)
+
+
+def _check_name(scene: Scene) -> None:
+    """Refuse a scene name that is not text (from a file name that is not valid UTF-8)."""
+    try:
+        scene.name.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ParameterError(
+            f"scene name {scene.name!r} (from the file name) is not valid UTF-8, which the EXR "
+            "header and run.json need; give the scene a name: key"
+        ) from None
+
+
+def _scene_files(scene: Scene) -> list[Path]:
+    """The files a render reads: the scene file and those it names (images, CSV tables)."""
+    found = [] if scene.path is None else [scene.path]
+
+    def walk(node: object) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                if key in ("image", "csv") and isinstance(value, str):
+                    found.append(scene.base / value)
+                else:
+                    walk(value)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value)
+
+    walk(scene.resolved)
+    return found
 
 
 def _write_plan(plan: RenderPlan, folder: Path) -> WritePlan:
@@ -150,29 +203,3 @@ def _write_plan(plan: RenderPlan, folder: Path) -> WritePlan:
         attributes=lambda k: {**static, **imaging.frame_attributes(k)},
         contents=imaging.contents(),
     )
-
-
-def _run(
-    plan: RenderPlan,
-    truth: RoiTruth,
-    fmts: tuple[str, ...],
-    writers: list[Writer],
-    progress: Callable[[], None] | None,
-) -> None:
-    """The frame loop into the writers, on one background writer thread."""
-
-    def write(k: int, frame: FramePlanes) -> None:
-        for w in writers:
-            w.write(k, frame)
-
-    frames = iter_frames(plan, display="mp4" in fmts, lossless="mkv" in fmts, truth=truth)
-    with OrderedWriter(write, depth=2) as queue:
-        try:
-            for frame in frames:
-                queue.put(frame.k, frame)
-                if progress is not None:
-                    progress()
-            queue.finish()
-        except BaseException:
-            queue.cancel()
-            raise

@@ -1,29 +1,87 @@
 """The frame loop: every frame of a plan, in order, with everything its writers need.
 
-Exports :data:`BLOCK_FRAMES` and :func:`iter_frames`, the one loop that tests and real renders
-share. Per block of frames it computes the row integrals of every exposure
-(:func:`~flickervideo.render.compose.row_integrals`) and the exact ROI means from them
-(:class:`~flickervideo.render.truth.RoiTruth`); per frame the planes
+Exports :data:`BLOCK_FRAMES`, :func:`plan_blocks`, :func:`frame_planes` and :func:`iter_frames`,
+the loop that tests and renders share. Per block of frames it computes the row integrals of
+every exposure (:func:`~flickervideo.render.compose.row_integrals`) and the exact ROI means from
+them (:class:`~flickervideo.render.truth.RoiTruth`); per frame the planes
 (:class:`~flickervideo.render.imaging.Imaging`) and, when asked for, the display and lossless
-frames, computed here, beside the sensor, so that writers only write. Memory holds one block
-of row integrals and one frame, whatever the video's length.
+frames, computed here, beside the sensor, so that writers only write. A frame depends on its
+own index and row integrals alone (its noise is drawn from its own generator), so frames may be
+made on several threads and come out bit-identical. Memory holds one block of row integrals
+(at most :data:`~flickervideo.scene.limits.BLOCK_BYTES`: fewer frames a block with many
+lights) and the frames in flight, whatever the video's length.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from ..io.writers import FramePlanes
+from ..scene.limits import BLOCK_FRAMES, block_frames
 from .compose import row_integrals
 from .plan import RenderPlan
 from .truth import RoiTruth
 
-__all__ = ["BLOCK_FRAMES", "iter_frames"]
+__all__ = ["BLOCK_FRAMES", "FrameJob", "frame_planes", "iter_frames", "plan_blocks"]
 
-#: Frames whose row integrals are computed in one call.
-BLOCK_FRAMES = 8
+
+@dataclass(frozen=True)
+class FrameJob:
+    """What one frame is made from: its index, row integrals and exact ROI means.
+
+    ``h`` is one (S, R) array per exposure (au); ``truth`` the ROI means, (n_roi, E), or None.
+    """
+
+    k: int
+    h: tuple[npt.NDArray[np.float64], ...]
+    truth: npt.NDArray[np.float64] | None
+
+
+def plan_blocks(
+    plan: RenderPlan, frames: Sequence[int] | None = None, *, truth: RoiTruth | None = None
+) -> Iterator[FrameJob]:
+    """Yield the :class:`FrameJob` of each frame of ``plan`` (default all, in order).
+
+    The row integrals and ROI means are computed a block of frames at a time
+    (:func:`~flickervideo.scene.limits.block_frames`).
+    """
+    n = plan.scene.camera.frames
+    chosen = None if frames is None else np.asarray(frames)
+    n_exp = len(plan.scene.camera.exposures_ms)
+    size = block_frames(len(plan.sources), plan.shape[0], n_exp)
+    sens = plan.scene.sensitivities
+    for start in range(0, n if chosen is None else chosen.size, size):
+        # blocks of frame indices made as they are needed: nothing grows with the frame count
+        block = (
+            np.arange(start, min(start + size, n))
+            if chosen is None
+            else chosen[start : start + size]
+        )
+        hb = [row_integrals(plan, block, exposure=e) for e in range(n_exp)]
+        means = None if truth is None else truth.means(hb, sens)
+        for j, k in enumerate(block):
+            h = tuple(x[:, j, :] for x in hb)
+            yield FrameJob(int(k), h, None if means is None else means[j])
+
+
+def frame_planes(
+    plan: RenderPlan, job: FrameJob, *, display: bool = False, lossless: bool = False
+) -> FramePlanes:
+    """Make one frame: its planes and, when asked for, its display and lossless frames."""
+    imaging = plan.imaging
+    channels = imaging.planes(plan, job.k, job.h)
+    return FramePlanes(
+        k=job.k,
+        channels=channels,
+        display=imaging.display(channels) if display else None,
+        lossless=imaging.lossless(channels) if lossless else None,
+        truth=job.truth,
+        row_integrals=job.h,
+    )
 
 
 def iter_frames(
@@ -34,7 +92,7 @@ def iter_frames(
     lossless: bool = False,
     truth: RoiTruth | None = None,
 ) -> Iterator[FramePlanes]:
-    """Yield each frame of ``plan`` (default all, in order).
+    """Yield each frame of ``plan`` (default all, in order), made on this thread.
 
     Parameters
     ----------
@@ -52,22 +110,5 @@ def iter_frames(
         ``k``, ``channels`` (the EXR planes), ``display``, ``lossless``, ``truth``, and
         ``row_integrals``: one (S, R) array per exposure, au.
     """
-    ks = np.arange(plan.scene.camera.frames) if frames is None else np.asarray(frames)
-    n_exp = len(plan.scene.camera.exposures_ms)
-    sens = plan.scene.sensitivities
-    imaging = plan.imaging
-    for start in range(0, ks.size, BLOCK_FRAMES):
-        block = ks[start : start + BLOCK_FRAMES]
-        hb = [row_integrals(plan, block, exposure=e) for e in range(n_exp)]
-        means = None if truth is None else truth.means(hb, sens)
-        for j, k in enumerate(block):
-            h = tuple(x[:, j, :] for x in hb)
-            channels = imaging.planes(plan, int(k), h)
-            yield FramePlanes(
-                k=int(k),
-                channels=channels,
-                display=imaging.display(channels) if display else None,
-                lossless=imaging.lossless(channels) if lossless else None,
-                truth=None if means is None else means[j],
-                row_integrals=h,
-            )
+    for job in plan_blocks(plan, frames, truth=truth):
+        yield frame_planes(plan, job, display=display, lossless=lossless)

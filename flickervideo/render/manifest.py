@@ -18,16 +18,32 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..io.outkind import OutputKind
 from ..io.provenance import provenance, write_json
 from ..io.writers import WRITERS, FramePlanes, WritePlan, Writer
 from ..metrics import Metric, MetricContext, evaluate_metrics, get_metric, measured_references
 from .plan import RenderPlan
 from .truth import RoiTruth
 
-__all__ = ["MARKER", "ManifestWriter"]
+__all__ = ["MARKER", "OUTPUT", "ManifestWriter"]
 
 #: The file that marks a folder as a render.
 MARKER = "run.json"
+#: A render folder, as an earlier one is recognised (replaced without ``--overwrite``): the
+#: records, the formats' outputs, and the page ``flickervideo report`` adds.
+OUTPUT = OutputKind(
+    name="render",
+    marker=MARKER,
+    kind="flickervideo render",
+    files=(
+        r"rois\.json",
+        r"groundtruth\.csv",
+        r"video\.mp4",
+        r"video_lossless\.mkv",
+        r"report\.html",
+    ),
+    folders={"frames": r"\d{6,}\.exr"},
+)
 
 
 class ManifestWriter(Writer):
@@ -43,6 +59,8 @@ class ManifestWriter(Writer):
         The command line recorded.
     metrics : sequence of Metric
         Metrics of the ground truth beside FMI, FDI and MMP.
+    threads : int
+        The threads the render ran on, recorded.
     """
 
     format = "manifest"
@@ -56,8 +74,11 @@ class ManifestWriter(Writer):
         formats: Sequence[str],
         command: list[str] | None = None,
         metrics: Sequence[Metric] = (),
+        *,
+        threads: int = 1,
     ) -> None:
         self.plan = plan
+        self.threads = threads
         self.metrics = tuple(metrics)
         self.truth = truth
         self.formats = tuple(formats)
@@ -120,6 +141,7 @@ class ManifestWriter(Writer):
                 "series": f"groundtruth.csv: exact ROI mean per frame ({imaging.unit}, float64)",
             },
             "notes": self.notes,
+            "threads": self.threads,
             **provenance(command=self.command),
             **imaging.record(),
         }
@@ -144,7 +166,6 @@ class ManifestWriter(Writer):
             "start_ms": cam.start_ms,
             "window": "row r of frame k, exposure e: [start + k/fps + r*line_time + offset_e, "
             "... + exposure_e]",
-            "row0_start_s": cam.timing().frame_start(np.arange(cam.frames)),
         }
 
     def _truth_entries(self) -> list[dict[str, Any]]:

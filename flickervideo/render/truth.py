@@ -27,36 +27,62 @@ from .plan import RenderPlan
 __all__ = ["RoiTruth", "measured_span", "roi_ground_truth", "roi_row_weights"]
 
 
-def roi_row_weights(plan: RenderPlan, roi: ROI) -> npt.NDArray[np.float64]:
-    """(S, R) weights: the sum over the ROI's columns of each source's weight, per row."""
+def _boxes(plan: RenderPlan) -> npt.NDArray[np.int64]:
+    """(L, 4) rows [r0, r1) and columns [c0, c1) of each light's box."""
+    return np.array([(ly.r0, ly.r1, ly.c0, ly.c1) for ly in plan.layers], dtype=np.int64).reshape(
+        -1, 4
+    )
+
+
+def roi_row_weights(
+    plan: RenderPlan, roi: ROI, boxes: npt.NDArray[np.int64] | None = None
+) -> list[tuple[int, npt.NDArray[np.float64]]]:
+    """Each source with weight in the ROI, and its (R,) weights: the sums over the ROI's columns.
+
+    Only the sources whose box meets the ROI are listed (the background first, when it has
+    weight there), so that many lights cost only those over each ROI.
+    """
     ys, xs = roi.slices
-    out = np.zeros((len(plan.sources), plan.shape[0]))
-    out[0, ys] = plan.background[ys, xs].astype(np.float64).sum(axis=1)
-    for s, layer in enumerate(plan.layers, start=1):
+    n_rows = plan.shape[0]
+    out: list[tuple[int, npt.NDArray[np.float64]]] = []
+    bg = np.zeros(n_rows)
+    bg[ys] = plan.background[ys, xs].astype(np.float64).sum(axis=1)
+    if bg.any():
+        out.append((0, bg))
+    b = _boxes(plan) if boxes is None else boxes
+    meets = (b[:, 0] < ys.stop) & (b[:, 1] > ys.start) & (b[:, 2] < xs.stop) & (b[:, 3] > xs.start)
+    for i in np.flatnonzero(meets):
+        layer = plan.layers[i]
         r0, r1 = max(layer.r0, ys.start), min(layer.r1, ys.stop)
         c0, c1 = max(layer.c0, xs.start), min(layer.c1, xs.stop)
-        if r0 < r1 and c0 < c1:
-            part = layer.data[r0 - layer.r0 : r1 - layer.r0, c0 - layer.c0 : c1 - layer.c0]
-            out[s, r0:r1] = part.astype(np.float64).sum(axis=1)
+        w = np.zeros(n_rows)
+        part = layer.data[r0 - layer.r0 : r1 - layer.r0, c0 - layer.c0 : c1 - layer.c0]
+        w[r0:r1] = part.astype(np.float64).sum(axis=1)
+        if w.any():
+            out.append((int(i) + 1, w))
     return out
 
 
 def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
     """The exact expectations per ROI, by ROI name.
 
-    Each entry holds ``weights`` (S, R) (the exact mean of a frame is ``sum(h * weights) /
-    area``), ``area``, the time-averaged signal ``mean_au`` (exposure x each source's time
-    average x its mean weight in the ROI), ``main_source`` (the light with most weight) and its
+    Each entry holds ``weights`` (the sources with weight in the ROI and their (R,) row
+    weights: the exact mean of a frame is ``sum(h[s] . w for s, w in weights) / area``),
+    ``area``, the time-averaged signal ``mean_au`` (exposure x each source's time average x its
+    mean weight in the ROI), ``main_source`` (the light with most weight) and its
     ``main_source_share``, ``fundamental_hz`` and ``apparent_frequency_hz`` of the main source
     over the measured stretch, and ``frequency_note`` (None, or why there is no frequency).
     """
     cam = plan.scene.camera
     means = np.array([src.mean() for src in plan.sources])
+    boxes = _boxes(plan)
     out: dict[str, Any] = {}
     for roi in plan.scene.rois:
-        w = roi_row_weights(plan, roi)
+        w = roi_row_weights(plan, roi, boxes)
         area = roi.width * roi.height
-        share = w.sum(axis=1) / area  # mean weight of each source in the ROI
+        share = np.zeros(len(plan.sources))  # mean weight of each source in the ROI
+        for s, row in w:
+            share[s] = row.sum() / area
         lights = share[1:]
         main = int(np.argmax(lights)) + 1 if lights.size and np.max(lights) > 0 else 0
         f0, note = _measured_fundamental(plan, roi, main)
@@ -113,34 +139,47 @@ def _measured_fundamental(
 class RoiTruth:
     """The ground truth of every ROI: per-ROI facts and the weights of the exact means.
 
-    ``weights`` is (n_roi, S, R): the mean of ROI j in a frame is ``sum(h * weights[j])``
-    (already divided by the area).
+    ``weights`` is a sparse (n_roi, S x R) matrix: the mean of ROI j in a frame is the dot of
+    its row with the frame's row integrals (S, R) flattened, already divided by the area. Only
+    the sources over an ROI hold weights in its row, so 10,000 lights with their default ROIs
+    cost 10,000 short rows, not 10,000 x 10,000 x R numbers.
     """
 
     names: tuple[str, ...]
     entries: dict[str, Any]
-    weights: npt.NDArray[np.float64]
+    weights: Any  # scipy.sparse.csr_matrix, (n_roi, S * R)
 
     @classmethod
     def of(cls, plan: RenderPlan) -> RoiTruth:
         """The truth of the plan's scene ROIs."""
+        from scipy import sparse  # heavy: loaded on first use
+
         entries = roi_ground_truth(plan)
         names = tuple(r.name for r in plan.scene.rois)
-        weights = (
-            np.stack([entries[n]["weights"] / entries[n]["area"] for n in names])
-            if names
-            else np.zeros((0, len(plan.sources), plan.shape[0]))
-        )
+        n_src, n_rows = len(plan.sources), plan.shape[0]
+        rows, cols, vals = [], [], []
+        for j, n in enumerate(names):
+            area = entries[n]["area"]
+            for src, w in entries[n].pop("weights"):
+                (r_idx,) = np.nonzero(w)
+                rows.append(np.full(r_idx.size, j))
+                cols.append(src * n_rows + r_idx)
+                vals.append(w[r_idx] / area)
+        shape = (len(names), n_src * n_rows)
+        if vals:
+            data = (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols)))
+            weights = sparse.csr_matrix(data, shape=shape)
+        else:
+            weights = sparse.csr_matrix(shape)
         return cls(names, entries, weights)
 
     def means(
         self, h: list[npt.NDArray[np.float64]], sensitivities: tuple[float, ...]
     ) -> npt.NDArray[np.float64]:
         """(F, n_roi, E) exact ROI means of a block of frames from its row integrals (S, F, R)."""
-        return np.stack(
-            [
-                sens * np.einsum("sfr,nsr->fn", he, self.weights)
-                for he, sens in zip(h, sensitivities, strict=True)
-            ],
-            axis=-1,
-        )
+        out = []
+        for he, sens in zip(h, sensitivities, strict=True):
+            s, f, r = he.shape
+            flat = np.ascontiguousarray(he.transpose(1, 0, 2)).reshape(f, s * r)
+            out.append(sens * np.asarray(self.weights @ flat.T).T)
+        return np.stack(out, axis=-1)

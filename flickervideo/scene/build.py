@@ -5,9 +5,11 @@ Exports :func:`build_scene`. After the declaration has checked every value
 physical keys need a sensor; the camera's timing fits a frame period; the sensor's CFA, curves,
 ADC and pixels; HDR exposures listed most exposed first; the background and the lights (their
 models, shapes inside the frame); the ROIs (inside the frame, unique); the measurement
-references. Each refusal names its key path, and the file's line. The scene it returns holds the
-file resolved: the derived values written out (line time, first exposure, background level,
-each light's full parameters, the default ROIs), so that building it again gives the same scene.
+references; what a render can do (:mod:`~flickervideo.scene.limits`: time resolution, signal
+range, blur, video size, memory). Each refusal names its key path, and the file's line. The
+scene it returns holds the file resolved: the derived values written out (line time, first
+exposure, background level, each light's full parameters, the default ROIs), so that building
+it again gives the same scene.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from ..light.registry import from_dict
 from ..metrics.roi import ROI
 from .camera import build_camera, check_hdr_order
 from .fields import Section
+from .limits import check_limits
 from .model import Background, Camera, LightPatch, Scene
 from .physical import build_sensor, spectral_radiance
 from .rois import background_roi, inner_roi
@@ -63,6 +66,18 @@ def build_scene(
     lights = _lights(spec, where, base, camera, physical)
     rois = _rois(spec, where, camera, lights)
     _check_measure(spec, where, camera, rois)
+    try:
+        check_limits(
+            camera,
+            background=background,
+            lights=lights,
+            rois=len(rois),
+            physical=physical,
+            formats=spec.output.formats,
+            blur_sigma_px=spec.optics.blur_sigma_px,
+        )
+    except ParameterError as exc:
+        raise _blame(where, [], exc) from None
     resolved = spec.model_copy(
         update={
             "name": spec.name or default_name,

@@ -66,11 +66,15 @@ class Writer(abc.ABC):
 
     ``format`` is its name (``"exr"``), ``output`` the file or folder it makes
     (``"frames/"``, ``"video.mp4"``) and ``record_key`` its entry in ``run.json``'s outputs.
+    ``ordered``: whether it needs the frames in order, from one thread (a video); a writer
+    that writes each frame on its own (EXR files) says False and is handed frames from several
+    threads at once.
     """
 
     format: ClassVar[str]
     output: ClassVar[str]
     record_key: ClassVar[str]
+    ordered: ClassVar[bool] = True
 
     @abc.abstractmethod
     def open(self, plan: WritePlan) -> None:
@@ -78,7 +82,7 @@ class Writer(abc.ABC):
 
     @abc.abstractmethod
     def write(self, k: int, planes: FramePlanes) -> None:
-        """Write frame ``k`` (frames come in order)."""
+        """Write frame ``k`` (in order, unless the class says ``ordered = False``)."""
 
     @abc.abstractmethod
     def close(self) -> None:

@@ -10,11 +10,15 @@ __all__ = ["ExrWriter"]
 
 @register
 class ExrWriter(Writer):
-    """One EXR file a frame (:func:`~flickervideo.io.write_exr`), in a ``frames`` folder."""
+    """One EXR file a frame (:func:`~flickervideo.io.write_exr`), in a ``frames`` folder.
+
+    Frames may come in any order and from several threads at once: each is its own file.
+    """
 
     format = "exr"
     output = "frames/"
     record_key = "frames"
+    ordered = False
 
     def open(self, plan: WritePlan) -> None:  # noqa: D102
         self._plan = plan
