@@ -6,7 +6,8 @@ with exit status 2. Only the chosen command's module builds its options (and imp
 need), so ``--help`` and ``--version`` stay instant.
 
 Commands: ``render`` (:mod:`~flickervideo.cli.render`), ``measure``
-(:mod:`~flickervideo.cli.measure`), ``validate``, ``schema``, ``plot``, ``study``, ``sweep``.
+(:mod:`~flickervideo.cli.measure`), ``validate``, ``schema``, ``plot``, ``study``, ``sweep``,
+``dataset``, ``report``, ``scenes``.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from ..errors import FlickerVideoError
 __all__ = ["COMMANDS", "main"]
 
 #: The options that name files a command reads (a ``--metric`` plug-in: its ``.py`` file).
-_INPUTS = ("scene", "input", "rois", "sweep", "metric")
+_INPUTS = ("scene", "input", "rois", "sweep", "dataset", "metric")
 
 #: The sub-commands, in the order ``--help`` lists them; each is the module of that name.
 COMMANDS = (

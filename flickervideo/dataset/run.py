@@ -19,7 +19,6 @@ from __future__ import annotations
 import os
 import shutil
 import time
-import uuid
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,7 +27,7 @@ from ..errors import InputError, ParameterError
 from ..io.atomic import hidden_name
 from ..io.outdir import OutputKind, check_target, no_space, publish, remove_stale, reserve
 from ..io.provenance import provenance, write_json
-from ..sweep.run import _WORKER_ENVIRON, _chunks, _write_part
+from ..sweep.cluster import chunk_ranges, map_chunks, write_part
 from .plan import DatasetPlan, plan_payload
 from .task import is_finished, render_chunk, render_folder
 
@@ -108,7 +107,7 @@ def _start(
     check_target(target, kind=OUTPUT, overwrite=overwrite, target=real)
     remove_stale(real)
     partial = hidden_name(real, _PARTIAL, unique=False)
-    chunks = _chunks(plan.n, plan.dataset.chunk_size)
+    chunks = chunk_ranges(plan.n, plan.dataset.chunk_size)
     state = {"fingerprint": plan.fingerprint(), "chunk_size": plan.dataset.chunk_size}
     stamp = partial / "partial.json"
     if resume and stamp.is_file():
@@ -164,69 +163,6 @@ def _in_process(payload: str, todo: list[Chunk], folder: str) -> Iterator[tuple[
         yield i, e - s, render_chunk(payload, s, e, folder)
 
 
-def _client(workers: int, scheduler: str | None) -> tuple[object, object]:
-    """A Dask client of a new local cluster (``scheduler`` None) or of an existing one."""
-    import logging
-
-    import dask
-    from dask.distributed import Client, LocalCluster
-
-    if scheduler is None:
-        with dask.config.set(_WORKER_ENVIRON):
-            cluster = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                silence_logs=logging.ERROR,
-            )
-        return Client(cluster), cluster
-    try:
-        return Client(scheduler, timeout="10s"), None
-    except OSError as exc:
-        raise InputError(f"{scheduler}: no Dask scheduler answers there: {exc}") from None
-    except ValueError as exc:  # a malformed address: no port, an unknown scheme
-        raise InputError(
-            f"{scheduler}: not a Dask scheduler address (tcp://HOST:PORT): {exc}"
-        ) from None
-
-
-def _on_cluster(
-    payload: str, todo: list[Chunk], folder: str, workers: int, scheduler: str | None
-) -> Iterator[tuple[int, int, bytes]]:
-    """Chunks on Dask, a bounded number in flight, yielded as they finish."""
-    from dask.distributed import as_completed
-
-    client, cluster = _client(workers, scheduler)
-    try:
-        n_workers = max(len(client.scheduler_info()["workers"]), 1)  # type: ignore[attr-defined]
-        pending = list(reversed(todo))
-        size = {i: e - s for i, s, e in todo}
-        run = uuid.uuid4().hex  # keys unique to this run: other runs share the scheduler
-
-        def submit() -> None:
-            i, s, e = pending.pop()
-            futures.add(
-                client.submit(  # type: ignore[attr-defined]
-                    render_chunk, payload, s, e, folder, key=f"dataset-{run}-{i}", pure=False
-                )
-            )
-
-        futures = as_completed()
-        for _ in range(min(2 * n_workers, len(pending))):
-            submit()
-        for fut in futures:
-            i = int(fut.key.rsplit("-", 1)[1])
-            yield i, size[i], fut.result()
-            if pending:
-                submit()
-    finally:
-        client.close()  # type: ignore[attr-defined]
-        if cluster is not None:
-            cluster.close()  # type: ignore[attr-defined]
-
-
 def _engine(
     plan: DatasetPlan, todo: list[Chunk], folder: Path, workers: int | None, scheduler: str | None
 ) -> tuple[str, Iterator[tuple[int, int, bytes]]]:
@@ -234,13 +170,18 @@ def _engine(
     payload, where = plan_payload(plan), str(folder.resolve())
     n_workers = workers or os.cpu_count() or 1
     if scheduler is not None:
-        stream = _on_cluster(payload, todo, where, 0, scheduler)
+        stream = map_chunks(
+            render_chunk, todo, head=(payload,), tail=(where,), scheduler=scheduler, prefix="ds"
+        )
         return f"dask scheduler {scheduler}", stream
     if n_workers == 1 or len(todo) <= 1:
         return "in-process", _in_process(payload, todo, where)
     n_workers = min(n_workers, len(todo))
     engine = f"local dask cluster of {n_workers} processes"
-    return engine, _on_cluster(payload, todo, where, n_workers, None)
+    stream = map_chunks(
+        render_chunk, todo, head=(payload,), tail=(where,), workers=n_workers, prefix="ds"
+    )
+    return engine, stream
 
 
 def run_dataset(
@@ -363,7 +304,7 @@ def _evaluate(
     if progress is not None:
         progress(plan.n - sum(e - s for _, s, e in todo))
     for i, count, data in stream:
-        _write_part(index, i, data)
+        write_part(index, i, data)
         if progress is not None:
             progress(count)
     return time.perf_counter() - t, engine, sum(e - s for _, s, e in todo)

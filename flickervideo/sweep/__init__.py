@@ -9,7 +9,9 @@ the chunking or the workers.
   :func:`load_sweep` reads and checks one;
 - :mod:`~flickervideo.sweep.space`: configurations by id (grid or sample);
 - :func:`evaluate_chunk` (:mod:`~flickervideo.sweep.engine`): one chunk's table;
-- :func:`run_sweep` (:mod:`~flickervideo.sweep.run`): the whole sweep into its folder.
+- :func:`run_sweep` (:mod:`~flickervideo.sweep.run`): the whole sweep into its folder;
+- :mod:`~flickervideo.sweep.cluster`: chunks on Dask (a local cluster or a scheduler) and
+  their Parquet parts, shared with datasets.
 """
 
 import lazy_loader as _lazy

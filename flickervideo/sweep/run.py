@@ -21,7 +21,6 @@ import json
 import os
 import shutil
 import time
-import uuid
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,6 +32,7 @@ from ..errors import InputError, ParameterError
 from ..io.atomic import hidden_name
 from ..io.outdir import OutputKind, check_target, no_space, publish, remove_stale, reserve
 from ..io.provenance import provenance, write_json
+from .cluster import chunk_ranges, map_chunks, write_part
 from .engine import SweepPlan, evaluate_chunk, plan_payload
 
 __all__ = ["MARKER", "OUTPUT", "SweepResult", "run_sweep"]
@@ -85,26 +85,6 @@ def chunk_ipc(payload: str, start: int, stop: int) -> bytes:
     return bytes(sink.getvalue())
 
 
-def _write_part(folder: Path, index: int, data: bytes | Any) -> None:
-    """Write a chunk's part atomically (a part is whole or absent)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    table = pa.ipc.open_stream(data).read_all() if isinstance(data, bytes) else data
-    final = folder / f"part-{index:06d}.parquet"
-    tmp = folder / f".part-{index:06d}.parquet.partial"
-    try:
-        pq.write_table(table, tmp)
-        os.replace(tmp, final)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
-def _chunks(n: int, size: int) -> list[tuple[int, int, int]]:
-    return [(i, s, min(s + size, n)) for i, s in enumerate(range(0, n, size))]
-
-
 def _done(results: Path, chunks: list[tuple[int, int, int]]) -> set[int]:
     """The chunks whose part is whole (its row count is the chunk's)."""
     import pyarrow.parquet as pq
@@ -145,7 +125,7 @@ def _start(
     check_target(target, kind=OUTPUT, overwrite=overwrite, target=real)
     remove_stale(real)
     partial = hidden_name(real, _PARTIAL, unique=False)
-    chunks = _chunks(plan.n, plan.sweep.chunk_size)
+    chunks = chunk_ranges(plan.n, plan.sweep.chunk_size)
     state = {"fingerprint": _fingerprint(plan), "chunk_size": plan.sweep.chunk_size}
     stamp = partial / "partial.json"
     if resume and stamp.is_file():
@@ -174,83 +154,18 @@ def _in_process(
         yield i, e - s, _table(evaluate_chunk(plan, s, e).columns)
 
 
-#: The local cluster's worker environment. Dask sets glibc's trim threshold to 64 KiB, which
-#: also freezes the mmap threshold at 128 KiB: every batch's MB-sized temporary would then be
-#: a fresh mmap, page-faulted anew, and a chunk takes 1.7x as long as in this process.
-_WORKER_ENVIRON = {
-    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": 256 * 2**20,
-    "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": 32 * 2**20,
-}
-
-
-def _on_cluster(
-    payload: str, chunks: list[tuple[int, int, int]], workers: int, scheduler: str | None
-) -> Iterator[tuple[int, int, bytes]]:
-    """Chunks on Dask, a bounded number in flight, yielded as they finish."""
-    import logging
-
-    from dask.distributed import Client, LocalCluster, as_completed
-
-    if scheduler is None:
-        import dask
-
-        with dask.config.set(_WORKER_ENVIRON):
-            cluster = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                # no dashboard, but the scheduler's HTTP server (health routes) still starts:
-                # on 8787 by default, warning and moving when that is taken (another cluster)
-                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                silence_logs=logging.ERROR,
-            )
-        client = Client(cluster)
-    else:
-        cluster = None
-        try:
-            client = Client(scheduler, timeout="10s")
-        except OSError as exc:
-            raise InputError(f"{scheduler}: no Dask scheduler answers there: {exc}") from None
-        except ValueError as exc:  # a malformed address: no port, an unknown scheme
-            raise InputError(
-                f"{scheduler}: not a Dask scheduler address (tcp://HOST:PORT): {exc}"
-            ) from None
-    try:
-        n_workers = max(len(client.scheduler_info()["workers"]), 1)
-        pending = list(reversed(chunks))
-        size = {i: e - s for i, s, e in chunks}
-        # keys unique to this run: another sweep on the same scheduler has chunks 0, 1, ... too
-        run = uuid.uuid4().hex
-        futures = as_completed()
-        for _ in range(min(2 * n_workers, len(pending))):
-            i, s, e = pending.pop()
-            futures.add(client.submit(chunk_ipc, payload, s, e, key=f"chunk-{run}-{i}", pure=False))
-        for fut in futures:
-            i = int(fut.key.rsplit("-", 1)[1])
-            yield i, size[i], fut.result()
-            if pending:
-                j, s, e = pending.pop()
-                futures.add(
-                    client.submit(chunk_ipc, payload, s, e, key=f"chunk-{run}-{j}", pure=False)
-                )
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
 def _engine(
     plan: SweepPlan, todo: list[tuple[int, int, int]], workers: int | None, scheduler: str | None
 ) -> tuple[str, Iterator[tuple[int, int, Any]]]:
     """Where the chunks run (named for sweep.json) and the stream of their finished tables."""
     n_workers = workers or os.cpu_count() or 1
     if scheduler is not None:
-        return f"dask scheduler {scheduler}", _on_cluster(plan_payload(plan), todo, 0, scheduler)
+        stream = map_chunks(chunk_ipc, todo, head=(plan_payload(plan),), scheduler=scheduler)
+        return f"dask scheduler {scheduler}", stream
     if n_workers == 1 or len(todo) <= 1:
         return "in-process", _in_process(plan, todo)
     engine = f"local dask cluster of {n_workers} processes"
-    return engine, _on_cluster(plan_payload(plan), todo, n_workers, None)
+    return engine, map_chunks(chunk_ipc, todo, head=(plan_payload(plan),), workers=n_workers)
 
 
 def run_sweep(
@@ -344,7 +259,7 @@ def _evaluate(
     if progress is not None:
         progress(plan.n - sum(e - s for _, s, e in todo))
     for i, count, data in stream:
-        _write_part(results, i, data)
+        write_part(results, i, data)
         if progress is not None:
             progress(count)
     return time.perf_counter() - t, engine, sum(e - s for _, s, e in todo)
