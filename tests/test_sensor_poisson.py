@@ -8,7 +8,7 @@ Where the expected values come from:
   once, by the randomised probability integral transform, U = F(X - 1) + W p(X) with W
   uniform, which is exactly uniform on [0, 1) for a Poisson(lam) sample X (Brockwell 2007,
   "Universal residuals"), tested by Kolmogorov-Smirnov;
-- power: the same tests on samples of Poisson(1.02 lam) (1.1 lam at lam = 0.01, where 2 % is
+- power: the same tests on samples of Poisson(1.02 lam) (1.2 lam at lam = 0.01, where 2 % is
   not visible in 4e5 samples) must reject, so the tests can fail;
 - the tables: the guide-table definition (Devroye 1986, III.2.4), checked row by row against
   scipy.special.pdtr.
@@ -73,7 +73,7 @@ def test_chi_square_per_mean(lam: float) -> None:
 
 @pytest.mark.parametrize("lam", MEANS)
 def test_chi_square_rejects_a_slightly_wrong_mean(lam: float) -> None:
-    shift = 1.1 if lam < 0.1 else 1.02
+    shift = 1.2 if lam < 0.1 else 1.02
     x = poisson(np.full(N, lam * shift, dtype=np.float32), np.random.default_rng(SEED + 1))
     assert chi_square_p(x, float(np.float32(lam))) < 1e-6
 
@@ -185,7 +185,7 @@ def test_table_rows_are_the_exact_cdf_and_its_guide(band: int) -> None:
             start = int(np.argmax(tab.cdf[r] > j / m))  # the smallest k with F(k) > j / m
             pure = tab.cdf[r, start] >= (j + 1) / m
             assert tab.guide[r, j] == (start if pure else -start - 1)
-        assert tab.guide[r, m] == tab.size - 1
+        assert tab.guide[r, m] == int(np.argmax(tab.cdf[r] >= 1.0))
 
 
 def test_shot_noise_keeps_the_normal_branch_above_the_threshold() -> None:

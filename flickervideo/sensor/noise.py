@@ -125,14 +125,18 @@ def shot_noise(mu: npt.NDArray[np.float32], rng: np.random.Generator) -> npt.NDA
         Whole numbers of electrons.
     """
     flat = np.ascontiguousarray(mu, dtype=np.float32).ravel()
-    big = np.flatnonzero(flat >= SHOT_NORMAL_THRESHOLD_E)
-    if big.size == flat.size:
+    big = flat >= SHOT_NORMAL_THRESHOLD_E
+    n_big = int(np.count_nonzero(big))
+    if n_big == flat.size:
         return _normal_shot(flat, rng).reshape(np.shape(mu))
-    if big.size == 0:
+    if n_big == 0:
         return poisson(flat, rng).reshape(np.shape(mu))
-    lam = flat.copy()
-    lam[big] = 0.0  # drawn from the normal below; a mean of 0 costs the table sampler nothing
-    out = poisson(lam, rng)
+    if 2 * n_big > flat.size:  # mostly large means: sample the others apart
+        small = ~big
+        out = np.empty_like(flat)
+        out[small] = poisson(flat[small], rng)
+    else:  # a mean of 0 in place of the large ones costs the sampler nothing
+        out = poisson(np.where(big, np.float32(0), flat), rng)
     out[big] = _normal_shot(flat[big], rng)
     return out.reshape(np.shape(mu))
 

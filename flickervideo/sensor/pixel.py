@@ -185,7 +185,7 @@ def expose(
     e = np.asarray(electrons, dtype=np.float32)
     if e.ndim < 2:
         raise ParameterError(f"electrons must have at least 2 axes (row, col), got {e.ndim}")
-    if e.size and not (np.isfinite(e).all() and e.min() >= 0):
+    if e.size and not (e.min() >= 0 and e.max() < np.inf):  # NaN fails both
         raise ParameterError("electrons must be finite and >= 0 (found NaN, inf or < 0)")
     dark = np.float32(dark_electrons(exposure_s=exposure_s, params=params))
     if params.noise:

@@ -21,6 +21,9 @@ Poisson(lam) for independent
   further arrival. In a pure cell V is the position of U inside the cell, uniform on [0, 1) and
   independent of X_g (X_g does not depend on it); an impure cell draws a fresh V.
 
+Two bands: [0, 16) with h = 1/64 and M = 1024, [16, 256) with h = 1/16 and M = 2048 (above
+256, numpy's PTRS, about 35 ns a sample, was as fast as larger tables measured here).
+
 The grid split is exact in floating point: lam (float32) times 1 / h, minus the band's start
 over h, are float32 operations without rounding (a power of two; multiples of the ulp), whose
 whole and fractional parts give lam_g and delta. So the sample is Poisson(lam) up to double
@@ -29,7 +32,7 @@ and U has 53 random bits (V at least 43). Means at or above :data:`POISSON_TABLE
 numpy's ``Generator.poisson`` (exact, PTRS). The work runs in blocks of 65,536 samples whose
 arrays stay in the cache; the output depends only on ``lam`` and the generator's state (not on
 threads). The tables are built on first use, the rows (grid means) a block needs at a time,
-under a lock, then only read, so threads share them (at most about 35 MB, often far less).
+under a lock, then only read, so threads share them (at most about 50 MB, often far less).
 
 References
 ----------
@@ -42,7 +45,6 @@ W. Hörmann, "The transformed rejection method for generating Poisson random var
 from __future__ import annotations
 
 import threading
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -109,7 +111,7 @@ class _Band:
         pure = top >= np.arange(1, m + 1) / m
         self.cdf[rows] = cdf
         self.guide[rows, :m] = np.where(pure, start, -start - 1)
-        self.guide[rows, m] = self.size - 1  # the upper end of the last cell's search
+        self.guide[rows, m] = np.argmax(cdf >= 1.0, axis=1)  # the last cell's upper end
 
     def sample(
         self, lam: npt.NDArray[np.float32], rng: np.random.Generator, lowest: float, highest: float
@@ -128,19 +130,20 @@ class _Band:
         u = rng.random(lam.size)
         u *= m  # exact: a power of two
         whole = np.floor(u)
-        v = u - whole  # U's position in its cell: uniform on [0, 1)
         cell = g * np.int32(m + 1)
         cell += whole.astype(np.int32)
         k = self.guide.take(cell)
         impure = np.flatnonzero(k < 0)
         if impure.size:
             k[impure] = self._search(-k[impure] - 1, cell[impure] + 1, u[impure] / m, g[impure])
+        v = u - whole  # U's position in its cell: uniform on [0, 1)
+        if impure.size:
             v[impure] = rng.random(impure.size)  # not independent of the count there
         # Z = 0 for sure where V < 1 - h <= 1 - delta <= exp(-delta): a fraction h to look at
         maybe = np.flatnonzero(v >= 1.0 - 1.0 / self.inv_step)
         if maybe.size:
-            delta = (grid[maybe] - g[maybe]) / np.float64(self.inv_step)
-            k[maybe] += _arrivals(v[maybe], delta, rng)
+            d = (grid[maybe] - g[maybe]) / np.float64(self.inv_step)
+            k[maybe] += _arrivals(v[maybe], d, rng)
         return k
 
     def _search(
@@ -150,23 +153,22 @@ class _Band:
         u: npt.NDArray[np.float64],
         g: npt.NDArray[np.int32],
     ) -> npt.NDArray[np.int32]:
-        """Bisection in an impure cell: the first k in [lo, hi] with u < cdf[g, k].
+        """Bisection in impure cells: the first k in [lo, hi] with u < cdf[g, k].
 
-        ``lo`` is the cell's start and hi the next cell's (the last column for the last cell),
-        so the answer lies in [lo, hi]; about log2(hi - lo + 1) vectorised steps.
+        ``lo`` is the cell's start and hi the next cell's (for the last cell, the first k
+        where the CDF is 1), so the answer lies in [lo, hi]. Every sample takes the same
+        ceil(log2(max(hi - lo) + 1)) steps; one whose interval has closed stays where it is.
         """
         hi = self.guide.take(next_cell)
         hi = np.where(hi < 0, -hi - 1, hi)
         flat = self.cdf.ravel()
         base = g.astype(np.intp) * self.size
-        open_ = np.flatnonzero(lo < hi)
-        while open_.size:
-            a, b = lo[open_], hi[open_]
-            mid = (a + b) // 2
-            up = u[open_] >= flat.take(base[open_] + mid)
-            lo[open_] = np.where(up, mid + 1, a)
-            hi[open_] = np.where(up, b, mid)
-            open_ = open_[lo[open_] < hi[open_]]
+        for _ in range(int((hi - lo).max()).bit_length()):
+            mid = lo + hi
+            mid >>= 1
+            up = u >= flat.take(base + mid)
+            lo = np.where(up, mid + 1, lo)
+            hi = np.where(up, hi, mid)
         return lo
 
 
@@ -200,8 +202,8 @@ def _bands() -> tuple[_Band, ...]:
     with _BANDS_LOCK:
         if _BANDS is None:
             _BANDS = (
-                _Band(0.0, 16.0, inv_step=64, cells=256),
-                _Band(16.0, POISSON_TABLE_LIMIT, inv_step=16, cells=1024),
+                _Band(0.0, 16.0, inv_step=64, cells=1024),
+                _Band(16.0, POISSON_TABLE_LIMIT, inv_step=16, cells=2048),
             )
         return _BANDS
 
@@ -226,27 +228,34 @@ def poisson(lam: npt.ArrayLike, rng: np.random.Generator) -> npt.NDArray[np.floa
     out = np.empty(flat.shape, dtype=np.float32)
     bands = _bands()
     for i in range(0, flat.size, _BLOCK):
-        out[i : i + _BLOCK] = _block(flat[i : i + _BLOCK], rng, bands)
+        _block(flat[i : i + _BLOCK], rng, bands, out[i : i + _BLOCK])
     return out.reshape(x.shape)
 
 
 def _block(
-    lam: npt.NDArray[np.float32], rng: np.random.Generator, bands: tuple[_Band, ...]
-) -> npt.NDArray[Any]:
-    """Samples of one block of means: one band's sampler, or each band's on its part."""
+    lam: npt.NDArray[np.float32],
+    rng: np.random.Generator,
+    bands: tuple[_Band, ...],
+    out: npt.NDArray[np.float32],
+) -> None:
+    """Samples of one block of means into ``out``: one band's sampler, or each band's part."""
     lo, hi = lam.min(), lam.max()
-    if not (lo >= 0 and np.isfinite(hi)):
+    if not (lo >= 0 and hi < np.inf):  # NaN fails both
         raise ParameterError("lam must be finite and >= 0 (found NaN, inf or < 0)")
     for band in bands:
         if lo >= band.lo and hi < band.hi:
-            return band.sample(lam, rng, float(lo), float(hi))
-    out = np.empty(lam.shape, dtype=np.int64)
-    for band in bands:
-        at = np.flatnonzero((lam >= band.lo) & (lam < band.hi))
-        if at.size:
-            sub = lam[at]
-            out[at] = band.sample(sub, rng, float(sub.min()), float(sub.max()))
-    at = np.flatnonzero(lam >= bands[-1].hi)
-    if at.size:
-        out[at] = rng.poisson(lam[at].astype(np.float64))
-    return out
+            out[...] = band.sample(lam, rng, float(lo), float(hi))
+            return
+    if lo >= bands[-1].hi:
+        out[...] = rng.poisson(lam.astype(np.float64))
+        return
+    below = np.zeros(lam.shape, dtype=bool)
+    for band in bands:  # the bands are consecutive from 0
+        part = lam < np.float32(band.hi)
+        below, part = part, part & ~below
+        if part.any():
+            sub = lam[part]
+            out[part] = band.sample(sub, rng, float(sub.min()), float(sub.max()))
+    above = ~below
+    if above.any():
+        out[above] = rng.poisson(lam[above].astype(np.float64))
