@@ -177,10 +177,13 @@ def expose(
 
     Notes
     -----
-    On one core of the development machine a 1920 x 1080 frame takes about 0.06 s when every
-    mean is above the shot-noise threshold, 0.09 s for means spread over 0-9000 e- and 0.12 s
-    when every mean is below the threshold (numpy's Poisson sampler, about 40 ns a pixel, is
-    most of it); 0.007 s with ``noise`` False.
+    On one core of the development machine a 1920 x 1080 exposure takes about 0.07 s when
+    every mean is above the shot-noise threshold and 0.07-0.08 s for the planes of the HD HDR
+    headlamp (means around 100, 5.5 and 0.35 e-; ``benchmarks/bench_noise.py``), of which the
+    shot noise takes 12-21 ns a pixel (:func:`~flickervideo.sensor.poisson_table.poisson`;
+    numpy's sampler took 23-49) and the read noise's normal draws about 10; 0.003 s with
+    ``noise`` False. Means scattered at random over 0-1000 e-, rather than smooth as in an
+    image, cost about 0.1-0.2 s, as with numpy's sampler.
     """
     e = np.asarray(electrons, dtype=np.float32)
     if e.ndim < 2:

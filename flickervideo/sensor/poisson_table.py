@@ -29,7 +29,7 @@ over h, are float32 operations without rounding (a power of two; multiples of th
 whole and fractional parts give lam_g and delta. So the sample is Poisson(lam) up to double
 rounding: the tables hold the CDF to about 1e-16 (and 1 from where the double CDF reaches 1),
 and U has 53 random bits (V at least 43). Means at or above :data:`POISSON_TABLE_LIMIT` go to
-numpy's ``Generator.poisson`` (exact, PTRS). The work runs in blocks of 65,536 samples whose
+numpy's ``Generator.poisson`` (exact, PTRS). The work runs in blocks of 131,072 samples whose
 arrays stay in the cache; the output depends only on ``lam`` and the generator's state (not on
 threads). The tables are built on first use, the rows (grid means) a block needs at a time,
 under a lock, then only read, so threads share them (at most about 50 MB, often far less).
@@ -53,8 +53,9 @@ from ..errors import ParameterError
 
 __all__ = ["POISSON_TABLE_LIMIT", "poisson"]
 
-#: Samples per block: the working arrays of a block (about 50 bytes a sample) stay in the cache.
-_BLOCK = 1 << 16
+#: Samples per block: the working arrays of a block (about 50 bytes a sample) stay near the
+#: core's cache, and a plane takes few trips through the interpreter (each one a GIL handover).
+_BLOCK = 1 << 17
 
 #: Means at or above this (electrons) are drawn by numpy's ``Generator.poisson``.
 POISSON_TABLE_LIMIT = 256.0
