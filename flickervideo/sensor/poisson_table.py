@@ -90,9 +90,9 @@ class _Band:
             return
         with self._lock:
             need = first + np.flatnonzero(~self.built[first : last + 1])
-            if need.size:
-                self._build(need)
-                self.built[need] = True
+            for i in range(0, need.size, 256):  # bounded temporaries
+                self._build(need[i : i + 256])
+                self.built[need[i : i + 256]] = True
 
     def _build(self, rows: npt.NDArray[np.intp]) -> None:
         from scipy.special import pdtr
