@@ -32,7 +32,7 @@ and U has 53 random bits (V at least 43). Means at or above :data:`POISSON_TABLE
 numpy's ``Generator.poisson`` (exact, PTRS). The work runs in blocks of 131,072 samples whose
 arrays stay in the cache; the output depends only on ``lam`` and the generator's state (not on
 threads). The tables are built on first use, the rows (grid means) a block needs at a time,
-under a lock, then only read, so threads share them (at most about 50 MB, often far less).
+under a lock, then only read, so threads share them (at most about 35 MB, often far less).
 
 References
 ----------
@@ -80,7 +80,7 @@ class _Band:
             raise AssertionError("the table must reach a double CDF of 1")  # pragma: no cover
         self.size = size
         self.cdf = np.zeros((self.rows, size))  # untouched pages cost no memory
-        self.guide = np.zeros((self.rows, cells + 1), dtype=np.int32)
+        self.guide = np.zeros((self.rows, cells + 1), dtype=np.int16)  # size < 2^15
         self.built = np.zeros(self.rows, dtype=bool)
         self._lock = threading.Lock()
 
@@ -133,7 +133,7 @@ class _Band:
         whole = np.floor(u)
         cell = g * np.int32(m + 1)
         cell += whole.astype(np.int32)
-        k = self.guide.take(cell)
+        k = self.guide.take(cell).astype(np.int32)
         impure = np.flatnonzero(k < 0)
         if impure.size:
             k[impure] = self._search(-k[impure] - 1, cell[impure] + 1, u[impure] / m, g[impure])
@@ -160,7 +160,7 @@ class _Band:
         where the CDF is 1), so the answer lies in [lo, hi]. Every sample takes the same
         ceil(log2(max(hi - lo) + 1)) steps; one whose interval has closed stays where it is.
         """
-        hi = self.guide.take(next_cell)
+        hi = self.guide.take(next_cell).astype(np.int32)
         hi = np.where(hi < 0, -hi - 1, hi)
         flat = self.cdf.ravel()
         base = g.astype(np.intp) * self.size
