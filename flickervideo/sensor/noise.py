@@ -46,6 +46,9 @@ __all__ = [
 #: Mean (electrons) from which shot noise uses the normal approximation instead of Poisson.
 SHOT_NORMAL_THRESHOLD_E = 1000.0
 
+#: Pixels per block of :func:`shot_noise` (the table sampler's own block).
+_SHOT_BLOCK = 1 << 17
+
 #: Root spawn keys of ``SeedSequence(seed)`` used by the sensor (children 0 and 1 of the root).
 _FRAME_KEY = 0
 _FIXED_KEY = 1
@@ -115,9 +118,10 @@ def shot_noise(mu: npt.NDArray[np.float32], rng: np.random.Generator) -> npt.NDA
     mu : (...) ndarray of float32, e-
         Mean electrons of every pixel, finite and >= 0.
     rng : numpy.random.Generator
-        Source of randomness: the Poisson samples (exact,
-        :func:`~flickervideo.sensor.poisson_table.poisson`) are drawn first, then the normal
-        ones of the pixels at or above :data:`SHOT_NORMAL_THRESHOLD_E`, in C order.
+        Source of randomness, drawn from block by block (131,072 pixels at a time, in C
+        order): in each, the Poisson samples (exact,
+        :func:`~flickervideo.sensor.poisson_table.poisson`) first, then the normal ones of the
+        pixels at or above :data:`SHOT_NORMAL_THRESHOLD_E`.
 
     Returns
     -------
@@ -125,20 +129,30 @@ def shot_noise(mu: npt.NDArray[np.float32], rng: np.random.Generator) -> npt.NDA
         Whole numbers of electrons.
     """
     flat = np.ascontiguousarray(mu, dtype=np.float32).ravel()
-    big = flat >= SHOT_NORMAL_THRESHOLD_E
-    n_big = int(np.count_nonzero(big))
-    if n_big == flat.size:
-        return _normal_shot(flat, rng).reshape(np.shape(mu))
-    if n_big == 0:
-        return poisson(flat, rng).reshape(np.shape(mu))
-    if 2 * n_big > flat.size:  # mostly large means: sample the others apart
-        small = ~big
-        out = np.empty_like(flat)
-        out[small] = poisson(flat[small], rng)
-    else:  # a mean of 0 in place of the large ones costs the sampler nothing
-        out = poisson(np.where(big, np.float32(0), flat), rng)
-    out[big] = _normal_shot(flat[big], rng)
+    out = np.empty_like(flat)
+    for i in range(0, flat.size, _SHOT_BLOCK):
+        _shot_block(flat[i : i + _SHOT_BLOCK], rng, out[i : i + _SHOT_BLOCK])
     return out.reshape(np.shape(mu))
+
+
+def _shot_block(
+    mu: npt.NDArray[np.float32], rng: np.random.Generator, out: npt.NDArray[np.float32]
+) -> None:
+    """Shot noise of one block of means (1-D) into ``out``."""
+    if mu.max() < SHOT_NORMAL_THRESHOLD_E:  # the usual case (NaN goes on, to be refused)
+        out[...] = poisson(mu, rng)
+        return
+    big = mu >= SHOT_NORMAL_THRESHOLD_E
+    n_big = int(np.count_nonzero(big))
+    if n_big == mu.size:
+        out[...] = _normal_shot(mu, rng)
+        return
+    if 2 * n_big > mu.size:  # mostly large means: sample the others apart
+        small = ~big
+        out[small] = poisson(mu[small], rng)
+    else:  # a mean of 0 in place of the large ones costs the sampler nothing
+        out[...] = poisson(np.where(big, np.float32(0), mu), rng)
+    out[big] = _normal_shot(mu[big], rng)
 
 
 def _normal_shot(mu: npt.NDArray[np.float32], rng: np.random.Generator) -> npt.NDArray[np.float32]:
