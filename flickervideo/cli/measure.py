@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -89,6 +90,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="pixel value at which an ROI counts as saturated, in the values measured (after "
         "--linearize: 1 = the code maximum) (default: the code maximum of integer input)",
     )
+    p.add_argument(
+        "--allow-truncated",
+        action="store_true",
+        default=None,
+        help="measure a video that ends before its container says (a file cut short) on the "
+        "frames that decode, with a warning and 'truncated' in metrics.json (default: refuse it)",
+    )
     add_metric(p, "on each ROI's series, in metrics.json")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON on stdout")
     add_overwrite(p, "a measurement")
@@ -102,7 +110,9 @@ def run(args: argparse.Namespace) -> int:
     from ..measure import measure, open_measurement, write_measure_report
 
     # the options that override what the ROI file (a render's) says, and the saturation level
-    overrides = {k: getattr(args, k) for k in (*ROI_DEFAULT_KEYS, "saturation_level")}
+    overrides = {
+        k: getattr(args, k) for k in (*ROI_DEFAULT_KEYS, "saturation_level", "allow_truncated")
+    }
     src, rois, opts = open_measurement(
         args.input,
         rois_path=args.rois,
@@ -119,6 +129,8 @@ def run(args: argparse.Namespace) -> int:
         src.n_frames or 0, label=f"measure {name}", unit="frame", enabled=not quiet
     ) as bar:
         result = measure(src, rois, opts, progress=bar.update, metrics=args.metric)
+    if result.source.get("truncated"):
+        print(f"flickervideo: warning: {result.source['truncated']['note']}", file=sys.stderr)
     # what the render said about its measurement settings (a shortened render) comes first
     said = read_roi_notes(_rois_path(args))
     if said:

@@ -1,10 +1,18 @@
 """Video files read frame by frame with PyAV, and a camera video as frames to measure.
 
-Exports :func:`read_video`, :class:`VideoReader`, :class:`VideoInfo` and :class:`VideoSource`
-(the :class:`~flickervideo.io.frame_source.FrameSource` of a video file). Frames are decoded one
-at a time; Y'CbCr is converted with the stream's own matrix and range. The stream's transfer
-tag is read (:attr:`VideoInfo.transfer`, ``VideoSource.transfer_tag``) but not applied: the
-frames are the decoded code values, and ``measure`` decides whether to linearize them.
+Exports :func:`read_video`, :class:`VideoReader`, :class:`VideoInfo`, :class:`VideoSource`
+(the :class:`~flickervideo.io.frame_source.FrameSource` of a video file) and
+:class:`TruncatedVideo`. Frames are decoded one at a time; Y'CbCr is converted with the stream's
+own matrix and range. The stream's transfer tag is read (:attr:`VideoInfo.transfer`,
+``VideoSource.transfer_tag``) but not applied: the frames are the decoded code values, and
+``measure`` decides whether to linearize them.
+
+A video that ends early (a file cut short, a copy that stopped) is recognised against what its
+container declares: the frame count (MP4's sample table), else the stream's duration (its own,
+Matroska's ``DURATION`` tag, or the container's when it holds only this stream). The stream
+ended early when fewer frames decode than declared, when the last frame ends more than half a
+frame period before the declared duration, or when decoding fails midway; iterating then raises
+:class:`TruncatedVideo` after the last good frame.
 
 References
 ----------
@@ -14,6 +22,7 @@ PyAV: https://pyav.basswood-io.com/docs/stable/.
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,11 +34,12 @@ import numpy.typing as npt
 from av.video.reformatter import ColorTrc
 
 from .._checks import validate_choice
+from .._files import show_path
 from ..errors import InputError
 from .formats import READ_FORMATS
 from .frame_source import COLOUR_CHANNELS, FloatFrame, FrameSource, image_planes, pick_channel
 
-__all__ = ["VideoInfo", "VideoReader", "VideoSource", "read_video"]
+__all__ = ["TruncatedVideo", "VideoInfo", "VideoReader", "VideoSource", "read_video"]
 
 PathLike = str | os.PathLike[str]
 
@@ -58,6 +68,11 @@ class VideoInfo:
         name in lower case: ``"iec61966_2_1"`` (sRGB), ``"bt709"``, ``"gamma22"``,
         ``"linear"``, ...; ``"unspecified"`` when the stream does not say (or says a reserved
         value).
+    duration : float or None
+        The stream's declared duration in seconds: its own, else its Matroska ``DURATION`` tag,
+        else the container's when the file holds only this stream; None if none is declared.
+    start : float
+        Presentation time of the stream's start, seconds (what ``duration`` counts from).
     """
 
     path: Path
@@ -68,6 +83,39 @@ class VideoInfo:
     frames: int | None
     pix_fmt: str
     transfer: str = "unspecified"
+    duration: float | None = None
+    start: float = 0.0
+
+    @property
+    def declared_frames(self) -> int | None:
+        """The frame count the container declares: ``frames``, else duration x fps."""
+        if self.frames:
+            return self.frames
+        if self.duration and self.fps:
+            return round(self.duration * self.fps)
+        return None
+
+    def declaration(self) -> str:
+        """What the container declares, for messages (``"30 frames"``, ``"1.2 s at 25 fps"``)."""
+        if self.frames:
+            return f"{self.frames} frames"
+        n = self.declared_frames
+        shown = f"{self.duration:.6g} s" + (f" at {self.fps:g} fps" if self.fps else "")
+        return f"{n} frames ({shown})" if n is not None else shown
+
+
+class TruncatedVideo(InputError):
+    """A video's stream ends before what its container declares (or fails to decode midway).
+
+    Raised by iteration after the last frame that decoded. ``frames_read`` frames were decoded
+    (frames 0 .. frames_read - 1); ``frames_declared`` is what the container declares (None when
+    only a decoding failure tells).
+    """
+
+    def __init__(self, message: str, *, frames_read: int, frames_declared: int | None) -> None:
+        super().__init__(message)
+        self.frames_read = frames_read
+        self.frames_declared = frames_declared
 
 
 class VideoReader:
@@ -102,19 +150,68 @@ class VideoReader:
             yield image
 
     def count(self) -> int:
-        """Return the number of frames, by decoding the whole stream (slow for long videos)."""
-        return sum(1 for _ in self._decode())
+        """Return the number of frames that decode, by decoding the whole stream (slow)."""
+        n = 0
+        try:
+            for _ in self._decode():
+                n += 1
+        except TruncatedVideo as exc:
+            if not exc.frames_read:
+                raise
+            return exc.frames_read
+        return n
 
     def _decode(self) -> Iterator[av.VideoFrame]:
-        path = self.info.path
+        """The decoded frames; :class:`TruncatedVideo` after the last, if the stream ends early."""
+        info = self.info
         k = 0
+        end: float | None = 0.0  # where the last frame decoded ends, s (None: not known)
         try:
-            with av.open(str(path)) as container:
-                for vf in container.decode(container.streams.video[0]):
+            with av.open(str(info.path)) as container:
+                stream = container.streams.video[0]
+                for vf in container.decode(stream):
+                    end = _frame_end(vf, stream.time_base, info.fps)
                     yield vf
                     k += 1
         except (av.error.FFmpegError, OSError) as exc:
-            raise InputError(f"{path}: cannot decode frame {k}: {exc}") from exc
+            raise _truncated(info, k, f"cannot decode frame {k} ({_reason(exc)})") from None
+        declared = info.declared_frames
+        if info.frames and k < info.frames:
+            raise _truncated(info, k, "")
+        if k == 0 and (declared or info.duration):
+            raise _truncated(info, k, "")
+        if end is not None and info.duration and info.fps and k:
+            if info.start + info.duration - end > 0.5 / info.fps:
+                raise _truncated(info, k, "", f"its last frame ends at {end - info.start:.6g} s")
+
+
+def _frame_end(vf: av.VideoFrame, time_base: Any, fps: float | None) -> float | None:
+    """Where a decoded frame ends, s: its time plus its duration (else one frame period)."""
+    if vf.pts is None or time_base is None:
+        return None
+    length = float(vf.duration * time_base) if vf.duration else (1.0 / fps if fps else 0.0)
+    return float(vf.pts * time_base) + length
+
+
+def _reason(exc: BaseException) -> str:
+    """FFmpeg's reason for a failure, without the errno and the function name."""
+    text = getattr(exc, "strerror", None)
+    return str(text) if text else type(exc).__name__
+
+
+def _truncated(info: VideoInfo, k: int, failure: str, why: str = "") -> TruncatedVideo:
+    """The error of a stream that ends at frame ``k`` (``failure``: a decoding error there)."""
+    declared = info.declared_frames
+    said = f"; the container declares {info.declaration()}" if (declared or info.duration) else ""
+    head = f"{failure}: the video stream ends there" if failure else (
+        f"the video stream ends at frame {k}" + (f": {why}" if why else ""))  # fmt: skip
+    remedy = f"--allow-truncated measures the {k} frames there are" if k else "no frame decodes"
+    return TruncatedVideo(
+        f"{show_path(info.path)}: {head} ({k} frames decoded){said}: the file is truncated or "
+        f"damaged; {remedy}",
+        frames_read=k,
+        frames_declared=declared,
+    )
 
 
 def _frame_array(vf: av.VideoFrame, layout: str) -> npt.NDArray[Any]:
@@ -130,6 +227,25 @@ def _transfer_name(code: int | None) -> str:
         return ColorTrc(int(code or 0)).name.lower()
     except ValueError:  # 0 and 3 are reserved in H.273; PyAV's enum has no name for them
         return "unspecified"
+
+
+_HMS = re.compile(r"(\d+):(\d+):(\d+(?:\.\d*)?)")
+
+
+def _duration(container: Any, stream: Any) -> tuple[float | None, float]:
+    """The stream's declared duration and start, s (module docstring: where they come from)."""
+    tb = stream.time_base
+    start = float(stream.start_time * tb) if stream.start_time is not None and tb else 0.0
+    if stream.duration and tb:
+        return float(stream.duration * tb), start
+    tag = _HMS.fullmatch(str(stream.metadata.get("DURATION", "")).strip())
+    if tag:
+        h, m, sec = tag.groups()
+        return int(h) * 3600 + int(m) * 60 + float(sec), start
+    if container.duration and len(container.streams) == 1:
+        begin = container.start_time or 0
+        return container.duration / av.time_base, begin / av.time_base
+    return None, start
 
 
 def pix_fmt_bits(pix_fmt: str) -> int:
@@ -182,6 +298,7 @@ def read_video(path: PathLike, *, format: str | None = None) -> VideoReader:
             ctx = stream.codec_context
             rate = stream.average_rate or stream.guessed_rate or stream.base_rate
             pix_fmt = ctx.pix_fmt or ""
+            duration, start = _duration(container, stream)
             info = VideoInfo(
                 path=source,
                 codec=ctx.name,
@@ -191,6 +308,8 @@ def read_video(path: PathLike, *, format: str | None = None) -> VideoReader:
                 frames=int(stream.frames) if stream.frames else None,
                 pix_fmt=pix_fmt,
                 transfer=_transfer_name(ctx.color_trc),
+                duration=duration,
+                start=start,
             )
     except (av.error.FFmpegError, OSError) as exc:
         if isinstance(exc, InputError):

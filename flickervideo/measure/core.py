@@ -17,8 +17,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .._files import show_path
 from ..errors import InputError, ParameterError
 from ..io.frame_source import FrameSource
+from ..io.video_reader import TruncatedVideo
 from ..metrics import (
     Metric,
     MetricContext,
@@ -27,12 +29,14 @@ from ..metrics import (
     get_metric,
     measured_references,
 )
-from ..metrics.roi import ROI, ROISeries, region_stats
+from ..metrics.roi import ROI, RegionStats, ROISeries
 from ..sensor.cfa import CFA
 from .encoding import MeasuredSource
 from .options import MeasureOptions, check_frames
 
 __all__ = ["MeasureResult", "measure"]
+
+_Arrays = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]
 
 
 @dataclass(frozen=True)
@@ -101,21 +105,66 @@ def _series(
     items: Sequence[_Item],
     raw: dict[str, float],
     progress: Callable[[], None] | None,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
-    """(F, n) means and maxima of the items, and (F, n, n_raw) raw-saturation flags."""
-    regions = [it.slices for it in items]
+    allow_truncated: bool,
+) -> tuple[_Arrays, TruncatedVideo | None]:
+    """(F, n) means and maxima of the items, (F, n, n_raw) raw-saturation flags; truncation.
+
+    A video that ends before its container says is refused, or with ``allow_truncated``
+    measured on the frames that decoded (the error is returned to be recorded).
+    """
+    stats = RegionStats([it.slices for it in items])
     means, maxima, sat = [], [], []
-    for frame, extra in src.iter_channels(tuple(raw)):
-        mean, top = region_stats(frame, regions)
-        means.append(mean)
-        maxima.append(top)
-        sat.append(np.stack([region_stats(extra[c], regions)[1] >= lv for c, lv in raw.items()], -1)
-                   if raw else np.zeros((len(items), 0), bool))  # fmt: skip
-        if progress is not None:
-            progress()
+    truncated = None
+    try:
+        for k, (frame, extra) in enumerate(src.iter_channels(tuple(raw))):
+            mean, top = stats(_finite(src, k, frame, items))
+            means.append(mean)
+            maxima.append(top)
+            sat.append(np.stack([stats(_finite(src, k, extra[c], items, c))[1] >= lv
+                                 for c, lv in raw.items()], -1)
+                       if raw else np.zeros((len(items), 0), bool))  # fmt: skip
+            if progress is not None:
+                progress()
+    except TruncatedVideo as exc:
+        if not allow_truncated or not means:
+            raise
+        truncated = exc
     if not means:
         raise InputError(f"{src.path}: holds no frames")
-    return np.asarray(means), np.asarray(maxima), np.asarray(sat, dtype=bool)
+    return (np.asarray(means), np.asarray(maxima), np.asarray(sat, dtype=bool)), truncated
+
+
+def _finite(
+    src: FrameSource,
+    k: int,
+    frame: npt.NDArray[np.float64],
+    items: Sequence[_Item],
+    channel: str | None = None,
+) -> npt.NDArray[np.float64]:
+    """The frame, refused if an item holds a NaN or inf (naming the file, frame and ROI).
+
+    Non-finite pixels outside every item are set to 0 (in a copy): they are not measured, and
+    the summed-area tables of :func:`region_stats` must not spread them.
+    """
+    ok = np.isfinite(frame)
+    if ok.all():
+        return frame
+    bad = ~ok
+    for it in items:
+        region = bad[it.slices]
+        if region.any():
+            values = frame[it.slices][region]
+            kinds = [n for n, hit in (("nan", np.isnan(values).any()),
+                                      ("inf", (values == np.inf).any()),
+                                      ("-inf", (values == -np.inf).any())) if hit]  # fmt: skip
+            where = f"frame {k}" + (f" ({src.names[k]})" if src.names else "")
+            layer = f" channel {channel!r}:" if channel else ""
+            raise InputError(
+                f"{show_path(src.path)}: {where}:{layer} ROI {it.label!r}: pixel values are not "
+                f"finite ({', '.join(kinds)} in {int(region.sum())} of {region.size} pixels); "
+                "measure needs finite values in every ROI"
+            )
+    return np.where(ok, frame, 0.0)
 
 
 def _per_plane(src: FrameSource, per_plane: bool | None) -> bool:
@@ -272,6 +321,18 @@ def _saturation(
             entry["saturated"] = any(entry["raw_saturated"].values())
 
 
+def _truncation(exc: TruncatedVideo) -> dict[str, Any]:
+    """The record of a truncated video measured with ``allow_truncated``."""
+    n, declared = exc.frames_read, exc.frames_declared
+    said = f" of the {declared} the container declares" if declared is not None else ""
+    return {
+        "frames_read": n,
+        "frames_declared": declared,
+        "note": f"truncated video: the stream ends at frame {n}; measured on the {n} frames "
+        f"that decoded{said} (allow_truncated)",
+    }
+
+
 def measure(
     src: FrameSource,
     rois: Sequence[ROI],
@@ -298,6 +359,11 @@ def measure(
     ParameterError
         When the input has fewer frames than the options need (start frame, reference
         stretches), naming the option.
+    InputError
+        When an ROI holds a NaN or inf pixel (naming the file, frame and ROI), or a video ends
+        before its container says (:class:`~flickervideo.io.video_reader.TruncatedVideo`;
+        ``options.allow_truncated`` measures the frames there are, recorded as ``truncated``
+        in ``source`` and in the notes).
     """
     if not isinstance(src, MeasuredSource):
         src = MeasuredSource(src)
@@ -306,7 +372,9 @@ def measure(
     per_plane = _per_plane(src, per_plane)
     items = _items(src, rois, per_plane)
     raw = _raw_channels(src)
-    means, maxima, raw_sat = _series(src, items, raw, progress)
+    (means, maxima, raw_sat), truncated = _series(
+        src, items, raw, progress, options.allow_truncated
+    )
     n = means.shape[0]
     check_frames(options, n, str(src.path))
     start = options.start_frame
@@ -339,5 +407,8 @@ def measure(
         "x_ref_on": on.source,
     }
     notes = _notes(src, off, on, level, raw, x, items)
+    if truncated is not None:
+        source["truncated"] = _truncation(truncated)
+        notes.insert(0, source["truncated"]["note"])
     series = ROISeries(tuple(rois), means, maxima)
     return MeasureResult(source, replace(options, saturation_level=level), series, out, notes)

@@ -51,6 +51,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._checks import one_of, show
+from .._files import MAX_TEXT_FILE_BYTES, read_text
 from ..errors import ParameterError
 from ..io.frame_source import FloatFrame, FrameSource
 
@@ -141,11 +142,15 @@ def _render_record(path: Path) -> dict[str, Any] | None:
     A render folder's videos sit beside its record; a copy elsewhere, or a record that cannot
     be read, says nothing (the stream's own tag still counts).
     """
+    record = path.parent / "run.json"
     try:
-        run = json.loads((path.parent / "run.json").read_text(encoding="utf-8"))
+        if not record.is_file():
+            return None
+        text = read_text(record, what="render record", limit=MAX_TEXT_FILE_BYTES)
+        run = json.loads(text)
         entry = run["outputs"][path.name]
         display = run["scene"]["output"]
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, RecursionError):  # InputError: an OSError
         return None
     if run.get("kind") != "flickervideo render" or not isinstance(entry, dict):
         return None

@@ -38,6 +38,10 @@ class MeasureOptions:
     saturation_level : float, optional
         A frame saturates an ROI when a pixel reaches it; default the code maximum of integer
         inputs (255, 65535), none for float (EXR) input.
+    allow_truncated : bool
+        Measure a video whose stream ends before its container says (a file cut short) on the
+        frames there are, with a note and ``truncated`` in the source record, instead of
+        refusing it (:class:`~flickervideo.io.video_reader.TruncatedVideo`).
     """
 
     start_frame: int = 0
@@ -48,8 +52,13 @@ class MeasureOptions:
     threshold: float = 0.1
     delta: float = 0.1
     saturation_level: float | None = None
+    allow_truncated: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.allow_truncated, bool):
+            raise ParameterError(
+                f"allow_truncated must be True or False, got {self.allow_truncated!r}"
+            )
         if not isinstance(self.start_frame, int) or self.start_frame < 0:
             raise ParameterError(f"start_frame must be an integer >= 0, got {self.start_frame!r}")
         for name in ("reference_off_frames", "reference_on_frames"):

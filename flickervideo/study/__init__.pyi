@@ -1,4 +1,4 @@
-from .p2020 import ConfigResult, P2020Config, StudyResult, run_p2020_study
+from .p2020 import ConfigResult, P2020Config, StudyResult, memory_estimate, run_p2020_study
 from .report import RESULT_COLUMNS, planned_files, write_p2020_report
 from .summary import summary_markdown
 
@@ -7,6 +7,7 @@ __all__ = [
     "ConfigResult",
     "P2020Config",
     "StudyResult",
+    "memory_estimate",
     "planned_files",
     "run_p2020_study",
     "summary_markdown",

@@ -14,7 +14,9 @@ Each configuration is a time series of frames k = 0 .. N-1 exposed over
 [start + k / fps, start + k / fps + exposure] (timing shared with the renderer), integrated
 exactly, in the paper's unit (level x ms), scaled by the sensitivity and clipped at the full well.
 The study is a sweep (:func:`study_sweep`), evaluated by the sweep engine: the same numbers as
-``flickervideo sweep p2020``.
+``flickervideo sweep p2020``. Its memory is estimated before it starts (:func:`memory_estimate`:
+the series, and the phase-averaged metrics, which visit every edge of a light within an
+exposure) and a study that cannot fit in this machine's memory is refused with the estimate.
 
 References
 ----------
@@ -25,6 +27,7 @@ metrics*, Table 2 (study parameters), Figs. 3-13.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -47,7 +50,15 @@ from ..sweep.engine import evaluate_chunk, plan_sweep
 from ..sweep.spec import SweepFile
 from ..timing import ExposureTiming
 
-__all__ = ["ConfigResult", "P2020Config", "StudyResult", "run_p2020_study"]
+__all__ = ["ConfigResult", "P2020Config", "StudyResult", "memory_estimate", "run_p2020_study"]
+
+#: Bytes per light edge that the phase-averaged metrics hold at once (the edges, their phases
+#: and the sorted nodes; 56 measured with tracemalloc at 1e6 and 1e7 Hz, rounded up).
+_BYTES_PER_EDGE = 64
+#: Bytes per frame of each configuration's series (the series and its exposure windows).
+_BYTES_PER_FRAME = 32
+#: What the interpreter and the libraries take besides, bytes.
+_BASE_BYTES = 250 * 2**20
 
 
 def _tuple(name: str, values: Sequence[Any], check: Callable[[str, Any], float]) -> tuple:
@@ -248,6 +259,49 @@ _FIXED = ("edge", "hlc", "offset", "contrast", "phase_deg", "fps", "frames")
 _SWEEP_ONLY = ("config_id", "light_mean")
 
 
+def memory_estimate(cfg: P2020Config) -> tuple[int, str]:
+    """Bytes the study holds at once, and what takes most of them (for messages).
+
+    The series of every configuration (frames x configurations), and for the phase-averaged
+    metrics every edge of the fastest light within the longest exposure (2 per period, 4 with
+    linear edges), one configuration at a time.
+    """
+    n = len(cfg.frequencies_hz) * len(cfg.duty_cycles) * len(cfg.exposures_ms)
+    series = n * cfg.frames * _BYTES_PER_FRAME
+    per_period = 4 if cfg.edge == "linear" else 2
+    f, e_ms = max(cfg.frequencies_hz), max(cfg.exposures_ms)
+    edges = per_period * (f * e_ms / 1000.0 + 2.0)
+    nodes = edges * _BYTES_PER_EDGE
+    if nodes >= series:
+        what = (
+            f"the phase-averaged metrics take every edge of the {f:g} Hz light in a {e_ms:g} ms "
+            f"exposure: about {edges:.3g} edges"
+        )
+    else:
+        what = f"the series: {n} configurations x {cfg.frames} frames"
+    return int(min(series + nodes + _BASE_BYTES, 2**62)), what
+
+
+def _machine_memory() -> int | None:
+    """The machine's physical memory, bytes (None where the system does not say)."""
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _check_size(cfg: P2020Config) -> None:
+    """Refuse a study that cannot fit in this machine's memory, with the estimate."""
+    need, what = memory_estimate(cfg)
+    have = _machine_memory()
+    if have is not None and need > have // 2:
+        raise ParameterError(
+            f"study p2020 needs about {need / 2**30:.3g} GiB of memory ({what}), more than half "
+            f"of this machine's {have / 2**30:.3g} GiB; use lower frequencies, shorter "
+            "exposures or fewer frames"
+        )
+
+
 def run_p2020_study(
     config: P2020Config | None = None, *, progress: Callable[[], None] | None = None
 ) -> StudyResult:
@@ -263,8 +317,15 @@ def run_p2020_study(
     Returns
     -------
     StudyResult
+
+    Raises
+    ------
+    ParameterError
+        When the study would need more than half of this machine's memory
+        (:func:`memory_estimate`; the message gives the estimate).
     """
     cfg = P2020Config() if config is None else config
+    _check_size(cfg)
     plan = plan_sweep(study_sweep(cfg))
     res = evaluate_chunk(plan, 0, plan.n, keep_series=True)
     assert res.series is not None
