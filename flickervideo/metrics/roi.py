@@ -88,11 +88,13 @@ def check_rois(rois: Sequence[ROI], *, height: int, width: int, source: str = ""
             )
 
 
-#: The direct sums cost about this many pixels' work per region (the Python loop's ~10 us)
-#: besides each region's area; the tables about this many per pixel of the frame (the table
-#: and the sliding maxima). Measured on 480 x 640 frames, 32 x 32 regions.
-_DIRECT_COST_PER_REGION = 8192
-_TABLE_COST_PER_PIXEL = 8
+#: Rough costs, ns, that choose the method (measured on 480 x 640 and 1080 x 1920 frames of
+#: 32 x 32 regions): the direct sums take about 8 us per region (the Python loop) and 2 ns per
+#: pixel of each region; the tables about 12 ns per pixel of the frame (the cumulative sums
+#: and the sliding maxima), whatever the regions.
+_DIRECT_NS_PER_REGION = 8000
+_DIRECT_NS_PER_PIXEL = 2
+_TABLE_NS_PER_PIXEL = 12
 #: Elements gathered at once for the maxima of same-shaped regions (float64: 8 MiB).
 _GATHER_ELEMENTS = 1 << 20
 
@@ -154,8 +156,8 @@ class RegionStats:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Mean and maximum of each region of ``frame``, (R, C)."""
         img = np.asarray(frame)
-        direct = self._n * _DIRECT_COST_PER_REGION + self._area
-        if direct <= _TABLE_COST_PER_PIXEL * img.size:  # a few small regions: sum each
+        direct = self._n * _DIRECT_NS_PER_REGION + self._area * _DIRECT_NS_PER_PIXEL
+        if direct <= _TABLE_NS_PER_PIXEL * img.size:  # a few small regions: sum each
             means = np.empty(self._n)
             maxima = np.empty(self._n)
             for i, (ys, xs) in enumerate(self.regions):
