@@ -308,12 +308,20 @@ def test_5000_rois_measure_like_the_direct_method(tmp_path):
 # -- 5 and 6: plot --frames, study --frequencies --------------------------------------------------
 
 
-def test_the_timing_diagram_caps_its_frames():
+@pytest.mark.parametrize(
+    ("frames", "message"),
+    [
+        (MAX_DIAGRAM_FRAMES + 1, r"frames must be at most 100, got 101: .*--start-ms T draws"),
+        (100_000, r"frames must be at most 100, got 100000: a timing diagram shows at most 100"),
+        (0, r"frames must be >= 1, got 0"),
+        (2.5, r"frames must be an integer from 1 to 100, got 2\.5"),
+        (True, r"frames must be an integer from 1 to 100, got True"),
+    ],
+)
+def test_the_timing_diagram_caps_its_frames(frames, message):
     assert check_diagram_frames(MAX_DIAGRAM_FRAMES) == MAX_DIAGRAM_FRAMES
-    for bad in (0, MAX_DIAGRAM_FRAMES + 1, 100_000, 2.5, True):
-        with pytest.raises(ParameterError, match=r"frames must be an integer from 1 to 100, got .*"
-                           "--start-ms T draws a later stretch"):  # fmt: skip
-            check_diagram_frames(bad)
+    with pytest.raises(ParameterError, match=message):
+        check_diagram_frames(frames)
 
 
 def test_study_with_an_absurd_frequency_is_refused_with_the_estimate(tmp_path):

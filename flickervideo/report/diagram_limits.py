@@ -28,14 +28,20 @@ def check_diagram_frames(frames: Any) -> int:
     Raises
     ------
     ParameterError
-        ``"frames must be an integer from 1 to 100, got ..."``, with the way to draw a later
-        stretch of the scene.
+        ``"frames must be >= 1, got 0"``; ``"frames must be at most 100 ..., got 100000"``,
+        with the way to draw a later stretch of the scene; or, for anything but an integer,
+        ``"frames must be an integer from 1 to 100, got 2.5"``.
     """
-    ok = isinstance(frames, int) and not isinstance(frames, bool)
-    if not ok or not 1 <= frames <= MAX_DIAGRAM_FRAMES:
+    if not isinstance(frames, int) or isinstance(frames, bool):
         raise ParameterError(
-            f"frames must be an integer from 1 to {MAX_DIAGRAM_FRAMES}, got {show(frames)}: a "
-            f"timing diagram shows at most {MAX_DIAGRAM_FRAMES} frame periods (its bars are "
-            "narrower than a pixel beyond that); --start-ms T draws a later stretch"
+            f"frames must be an integer from 1 to {MAX_DIAGRAM_FRAMES}, got {show(frames)}"
         )
-    return int(frames)
+    if frames < 1:
+        raise ParameterError(f"frames must be >= 1, got {frames}")
+    if frames > MAX_DIAGRAM_FRAMES:
+        raise ParameterError(
+            f"frames must be at most {MAX_DIAGRAM_FRAMES}, got {frames}: a timing diagram "
+            f"shows at most {MAX_DIAGRAM_FRAMES} frame periods (its bars are narrower than a "
+            "pixel beyond that); --start-ms T draws a later stretch"
+        )
+    return frames
