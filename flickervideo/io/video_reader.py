@@ -8,11 +8,12 @@ own matrix and range. The stream's transfer tag is read (:attr:`VideoInfo.transf
 ``measure`` decides whether to linearize them.
 
 A video that ends early (a file cut short, a copy that stopped) is recognised against what its
-container declares: the frame count (MP4's sample table), else the stream's duration (its own,
-Matroska's ``DURATION`` tag, or the container's when it holds only this stream). The stream
-ended early when fewer frames decode than declared, when the last frame ends more than half a
-frame period before the declared duration, or when decoding fails midway; iterating then raises
-:class:`TruncatedVideo` after the last good frame.
+container declares: the stream's duration (its own, Matroska's ``DURATION`` tag, or the
+container's when it holds only this stream) and the frame count (MP4's sample table). The stream
+ended early when decoding fails midway, when the last frame ends more than half a frame period
+before the declared duration, or, without a duration to compare, when fewer frames decode than
+the count (a stream that lasts its duration with fewer frames is whole: an edit list can hide
+samples); iterating then raises :class:`TruncatedVideo` after the last good frame.
 
 References
 ----------
@@ -175,14 +176,17 @@ class VideoReader:
                     k += 1
         except (av.error.FFmpegError, OSError) as exc:
             raise _truncated(info, k, f"cannot decode frame {k} ({_reason(exc)})") from None
-        declared = info.declared_frames
-        if info.frames and k < info.frames:
+        if k == 0 and (info.declared_frames or info.duration):
             raise _truncated(info, k, "")
-        if k == 0 and (declared or info.duration):
+        early = None  # whether the last frame ends early by the declared duration
+        if end is not None and info.duration and info.fps:
+            early = info.start + info.duration - end > 0.5 / info.fps
+        if early and end is not None:
+            raise _truncated(info, k, "", f"its last frame ends at {end - info.start:.6g} s")
+        # fewer frames than the sample table says, unless the stream still lasts its declared
+        # duration (an edit list can hide samples of a whole file)
+        if info.frames and k < info.frames and early is None:
             raise _truncated(info, k, "")
-        if end is not None and info.duration and info.fps and k:
-            if info.start + info.duration - end > 0.5 / info.fps:
-                raise _truncated(info, k, "", f"its last frame ends at {end - info.start:.6g} s")
 
 
 def _frame_end(vf: av.VideoFrame, time_base: Any, fps: float | None) -> float | None:
