@@ -8,7 +8,8 @@ with their default ROIs:
 - resolution: 640x480, 1920x1080, 3840x2160;
 - frames: 100, 1000, 10,000 (memory only; a 64x48 frame so that the run is short);
 - ROIs: 10, 100, 5000 (explicit ROIs over the frame);
-- a sweep's configurations: 10^5, 10^6, 10^7 (the grid of ``bench_sweep.py``, 2 workers);
+- a sweep's configurations: 10^5, 10^6, 10^7 (the grid of ``bench_sweep.py``, 2 workers; the
+  memory is the client's: ``bench_sweep.py`` samples the whole process tree);
 
 and two probes against their targets: 4K with 1000 lights (<= 2 GB) and 10,000 lights at
 1080p with their default ROIs (<= 1 GB). It prints a table, the log-log slope of time along
@@ -169,7 +170,7 @@ def _plot(results: dict, path: str) -> None:
         xs = [x / pts[0][0] for x, _ in pts]
         ax_t.loglog(xs, [g["elapsed"] / pts[0][1]["elapsed"] for _, g in pts], "o-", label=axis)
         ax_m.semilogx(xs, [g["max_rss_mb"] for _, g in pts], "o-", label=axis)
-    ax_t.loglog([1, 1e3], [1, 1e3], "k:", lw=0.8, label="linear")
+    ax_t.loglog([1, 1e4], [1, 1e4], "k:", lw=0.8, label="linear")
     ax_t.set_xlabel("size / the axis' first size")
     ax_t.set_ylabel("time / the first point's time")
     ax_m.set_xlabel("size / the axis' first size")

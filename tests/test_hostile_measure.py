@@ -337,3 +337,13 @@ def test_study_with_an_absurd_frequency_is_refused_with_the_estimate(tmp_path):
 def test_the_default_study_fits():
     need, _ = memory_estimate(P2020Config())
     assert need < 2**30
+
+
+def test_plot_with_too_many_frames_is_refused_at_once(tmp_path):
+    from _cli import run_cli
+
+    rc, out, err = run_cli(["plot", "traffic_light", "--frames", "100000",
+                            "-o", str(tmp_path / "t.png")])  # fmt: skip
+    assert rc == 2 and out == "" and err.count("\n") == 1
+    assert "frames must be at most 100, got 100000" in err and "--start-ms" in err
+    assert not (tmp_path / "t.png").exists()

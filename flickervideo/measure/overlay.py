@@ -27,6 +27,7 @@ from collections.abc import Sequence
 import numpy as np
 import numpy.typing as npt
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 from matplotlib.text import Text
@@ -35,7 +36,14 @@ from ..errors import InputError
 from ..isp.display import to_display
 from ..metrics.roi import ROI
 
-__all__ = ["FONT_FRACTION", "MIN_FONT_PX", "MIN_LONG_SIDE_PX", "rois_figure", "rois_image"]
+__all__ = [
+    "FONT_FRACTION",
+    "MAX_LABELS",
+    "MIN_FONT_PX",
+    "MIN_LONG_SIDE_PX",
+    "rois_figure",
+    "rois_image",
+]
 
 #: The picture's longer side is enlarged (by a whole factor) to at least this many pixels.
 MIN_LONG_SIDE_PX = 1280
@@ -43,6 +51,10 @@ MIN_LONG_SIDE_PX = 1280
 MIN_FONT_PX = 13.0
 #: The text is at least 1/FONT_FRACTION of the picture's longer side high.
 FONT_FRACTION = 90.0
+#: The most ROIs named on the picture: beyond, every ROI is drawn (as one collection of
+#: boxes) and the first ones are named; placing each label against every other costs
+#: n^2 (5000 ROIs took minutes) and thousands of labels would cover the frame.
+MAX_LABELS = 200
 
 _DPI = 100.0
 _PAD_PX = 3.0  # the dark box's margin around the text, and the gap to the ROI's rectangle
@@ -112,7 +124,8 @@ def rois_figure(frame: npt.ArrayLike, rois: Sequence[ROI]) -> Figure:
     frame : (R, C) or (R, C, 3) array_like
         The frame (any unit); shown with the sRGB curve, white at its 99.9th percentile.
     rois : sequence of ROI
-        The regions, drawn in order, each with its name.
+        The regions, drawn in order, each with its name (the first :data:`MAX_LABELS` when
+        there are more).
 
     Returns
     -------
@@ -135,10 +148,14 @@ def rois_figure(frame: npt.ArrayLike, rois: Sequence[ROI]) -> Figure:
     rects = [(r.x * scale, r.y * scale, (r.x + r.width) * scale, (r.y + r.height) * scale)
              for r in rois]  # fmt: skip
     texts: list[Text] = []
-    for i, (r, box) in enumerate(zip(rois, rects, strict=True)):
+    if len(rois) > MAX_LABELS:
+        ax.add_collection(_boxes(rects, linewidth=max(1.0, scale / 2)))
+        rects = rects[:MAX_LABELS]
+    for i, (r, box) in enumerate(zip(rois, rects, strict=False)):
         colour = _COLOURS[i % len(_COLOURS)]
-        ax.add_patch(Rectangle(box[:2], box[2] - box[0], box[3] - box[1], fill=False,
-                               edgecolor=colour, linewidth=max(1.0, scale / 2)))  # fmt: skip
+        if len(rois) <= MAX_LABELS:
+            ax.add_patch(Rectangle(box[:2], box[2] - box[0], box[3] - box[1], fill=False,
+                                   edgecolor=colour, linewidth=max(1.0, scale / 2)))  # fmt: skip
         texts.append(ax.text(0, 0, r.name, color=colour, fontsize=font_px * 72 / _DPI,
                              ha="left", va="top"))  # fmt: skip
     renderer = FigureCanvasAgg(fig).get_renderer()  # the renderer savefig's PNG uses
@@ -152,6 +169,13 @@ def rois_figure(frame: npt.ArrayLike, rois: Sequence[ROI]) -> Figure:
         t.set_bbox({"boxstyle": f"square,pad={_PAD_PX / font_px:.4f}", "facecolor": "black",
                     "alpha": 0.65, "edgecolor": "none"})  # fmt: skip
     return fig
+
+
+def _boxes(rects: Sequence[Box], *, linewidth: float) -> PolyCollection:
+    """Every ROI's outline as one collection, in the label colours in turn."""
+    verts = [[(x0, y0), (x1, y0), (x1, y1), (x0, y1)] for x0, y0, x1, y1 in rects]
+    colours = [_COLOURS[i % len(_COLOURS)] for i in range(len(rects))]
+    return PolyCollection(verts, facecolors="none", edgecolors=colours, linewidths=linewidth)
 
 
 def rois_image(frame: npt.ArrayLike, rois: Sequence[ROI], *, path: str | os.PathLike[str]) -> None:

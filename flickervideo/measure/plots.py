@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from .core import MeasureResult
 
 __all__ = [
+    "MAX_BARS",
     "MAX_PANELS",
     "metrics_figure",
     "rois_figure",
@@ -42,6 +43,8 @@ __all__ = [
 
 #: At most this many panels in ``timeseries.png`` (the title says when series are left out).
 MAX_PANELS = 48
+#: The most ROIs in the metrics figure (all are in ``metrics.json``).
+MAX_BARS = 100
 
 _METRICS = (("fmi", "FMI"), ("fdi", "FDI"), ("mmp", "MMP"))
 _CURVE_NAMES = {"srgb": "sRGB", "bt709": "BT.709"}
@@ -140,8 +143,11 @@ def _bars(ax: Axes, values: list[float | None], title: str) -> None:
 
 
 def metrics_figure(result: MeasureResult) -> Figure:
-    """FMI, FDI and MMP of every ROI, one panel per metric (FDI only where it was computed)."""
-    rois = result.rois
+    """FMI, FDI and MMP of each ROI, one panel per metric (FDI only where it was computed).
+
+    The first :data:`MAX_BARS` ROIs when there are more (the title says so).
+    """
+    rois = result.rois[:MAX_BARS]
     src = result.source
     shown = [(k, name) for k, name in _METRICS if any(r.get(k) is not None for r in rois)]
     if not shown:  # no ROI (cannot happen through measure); keep the figure valid
@@ -156,8 +162,13 @@ def metrics_figure(result: MeasureResult) -> Figure:
     axes[0].set_ylim(n - 0.5, -0.5)  # the first ROI at the top
     off = src.get("x_ref_off")
     fdi = f"X_ref,off = {off}" if off else "not computed (no off reference)"
+    more = (
+        ""
+        if len(result.rois) <= MAX_BARS
+        else f" (first {MAX_BARS} of {len(result.rois)} ROIs; all in metrics.json)"
+    )
     fig.suptitle(
-        f"FDI: {fdi}\nMMP: X_ref,on = {src['x_ref_on']}\nvalues: {values_label(src)}",
+        f"FDI: {fdi}\nMMP: X_ref,on = {src['x_ref_on']}\nvalues: {values_label(src)}{more}",
         fontsize="small",
     )
     return fig

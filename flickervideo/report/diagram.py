@@ -26,6 +26,7 @@ from .._checks import nearest
 from ..errors import ParameterError
 from ..light.base import Light, plot_times
 from ..scene.model import Scene
+from .diagram_limits import check_diagram_frames
 
 __all__ = ["timing_diagram"]
 
@@ -70,12 +71,12 @@ def timing_diagram(
     Raises
     ------
     ParameterError
-        For ``frames`` < 1, a count of rows < 2, a row outside the sensor, a light name that
-        names no light (with the nearest name and the list), or a ``start_ms`` after the last
-        frame's start.
+        For ``frames`` outside 1 .. 100
+        (:func:`~flickervideo.report.diagram_limits.check_diagram_frames`), a count of rows
+        < 2, a row outside the sensor, a light name that names no light (with the nearest name
+        and the list), or a ``start_ms`` after the last frame's start.
     """
-    if frames < 1:
-        raise ParameterError(f"frames must be >= 1, got {frames}")
+    frames = check_diagram_frames(frames)
     cam = scene.camera
     sel_rows = _rows(rows, cam.height)
     k0 = _first_frame(scene, start_ms)
