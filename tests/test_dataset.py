@@ -316,3 +316,15 @@ def test_the_shipped_led_patch_has_64_clips():
     shutters = {plan.config_scene(i).camera.line_time_us for i in range(2)}
     assert shutters == {0.0, 202.02}  # global and rolling
     assert plan.config_scene(0).light("led").source.frequency_hz == 90.5
+
+
+def test_validate_checks_dataset_files(tmp_path):
+    file = write(tmp_path, DATASET, name="ok.yaml")
+    rc, out, err = run_cli(["validate", str(file)])
+    assert (rc, err) == (0, "")
+    assert out.startswith(f"{file}: valid dataset ") and f"{N} renders" in out
+    rc, out, _ = run_cli(["validate", "led_patch"])  # a shipped one by name
+    assert rc == 0 and "64 renders of its inline scene" in out
+    bad = write(tmp_path, DATASET | {"formats": ["avi"]}, name="bad.yaml")
+    rc, out, err = run_cli(["validate", str(bad)])
+    assert (rc, out) == (2, "") and err.count("\n") == 1 and f"{bad}:" in err and "formats" in err

@@ -1,4 +1,4 @@
-"""``flickervideo validate FILE``: check a scene or sweep file; a summary, or the first error."""
+"""``flickervideo validate FILE``: check a scene, sweep or dataset file; a summary or an error."""
 
 from __future__ import annotations
 
@@ -8,17 +8,20 @@ from ..errors import InputError
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
-HELP = "check a scene or sweep file"
+HELP = "check a scene, sweep or dataset file"
 DESCRIPTION = (
-    "Check a scene file, or a sweep file (one with axes: or sample:); print a summary, or the "
-    "first error with its line and key path. FILE may be the name of a shipped scene or sweep "
-    "(flickervideo scenes lists the scenes)."
+    "Check a scene file, a sweep file (one with axes: or sample:) or a dataset file (one with "
+    "scene: and axes: or sample:); print a summary, or the first error with its line and key "
+    "path. FILE may be the name of a shipped scene, sweep or dataset (flickervideo scenes lists "
+    "the scenes)."
 )
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
-    p.add_argument("scene", metavar="FILE", help="scene or sweep file, or a shipped one's name")
+    p.add_argument(
+        "scene", metavar="FILE", help="scene, sweep or dataset file, or a shipped one's name"
+    )
     p.set_defaults(run=run)
 
 
@@ -29,11 +32,16 @@ def run(args: argparse.Namespace) -> int:
     from ..scene import load_scene, shipped_scene
 
     if Path(args.scene).exists():
-        if _is_sweep(args.scene):
+        kind = _file_kind(args.scene)
+        if kind == "sweep":
             return _validate_sweep(args.scene)
+        if kind == "dataset":
+            return _validate_dataset(args.scene)
     elif shipped_scene(args.scene) is None and Path(args.scene).parent == Path("."):
         if _shipped_sweep(args.scene):
             return _validate_sweep(args.scene)  # load_sweep finds shipped sweeps by name
+        if _shipped_dataset(args.scene):
+            return _validate_dataset(args.scene)
         raise _not_found(args.scene)
     scene = load_scene(args.scene)
     cam = scene.camera
@@ -71,14 +79,45 @@ def _shipped_sweep(name: str) -> bool:
     return shipped_sweep(name).is_file()
 
 
-def _is_sweep(path: str) -> bool:
-    """Whether the file is a sweep file: a mapping with ``axes`` or ``sample`` at the top.
+def _shipped_dataset(name: str) -> bool:
+    """Whether ``name`` names a shipped dataset (``led_patch``)."""
+    from ..dataset.load import shipped_dataset
 
-    Asked as the loaders read (never blocking on a FIFO, nor failing on a hostile file).
+    return shipped_dataset(name).is_file()
+
+
+def _file_kind(path: str) -> str | None:
+    """``"sweep"``, ``"dataset"`` (a mapping with ``axes`` or ``sample``, and ``scene``) or None.
+
+    Asked as the loaders read (never blocking on a FIFO, nor failing on a hostile file: such a
+    file is a scene, whose loader then says what is wrong with it).
     """
-    from ..sweep.load import is_sweep_file
+    from pathlib import Path
 
-    return is_sweep_file(path)
+    from ..errors import FlickerVideoError
+    from ..scene.yaml_source import read_yaml
+
+    try:
+        data, _ = read_yaml(Path(path), what="sweep")
+    except FlickerVideoError:
+        return None
+    if not isinstance(data, dict) or not ("axes" in data or "sample" in data):
+        return None
+    return "dataset" if "scene" in data else "sweep"
+
+
+def _validate_dataset(path: str) -> int:
+    from ..dataset.load import load_dataset
+
+    plan = load_dataset(path)
+    given = plan.dataset.scene
+    scene = f"scene {given!r}" if isinstance(given, str) else "its inline scene"
+    print(
+        f"{path}: valid dataset {plan.name!r}: {plan.space.n} renders of {scene} "
+        f"({plan.space.kind} over {', '.join(plan.space.paths)}), formats "
+        f"{', '.join(plan.formats)}"
+    )
+    return 0
 
 
 def _validate_sweep(path: str) -> int:
