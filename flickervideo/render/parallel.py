@@ -86,11 +86,11 @@ def run_frames(
             written.popleft().result()
         tick()
 
-    with OrderedWriter(write_in_order, depth=threads + 1) as queue:
+    with OrderedWriter(write_in_order, depth=2) as queue:
         try:
             for job in jobs:
                 made.append(pool.submit(make, job))
-                if len(made) > threads:
+                if len(made) >= threads:
                     hand_on()
             while made:
                 hand_on()
