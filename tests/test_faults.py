@@ -268,7 +268,8 @@ def _enospc(*args: object, **kwargs: object) -> None:
         ("flickervideo.render.manifest.write_json", ["render", "SCENE", "--format", "exr"]),
         ("flickervideo.measure.report.write_json", ["measure", "RENDERED"]),
         ("flickervideo.study.report.write_json", STUDY),
-        ("flickervideo.sweep.run.write_json", ["sweep", "p2020", "--workers", "1"]),
+        ("flickervideo.sweep.cluster.write_json", ["sweep", "p2020", "--workers", "1"]),
+        ("flickervideo.sweep.cluster.write_json", ["dataset", "led_patch", "--workers", "1"]),
     ],
 )
 def test_full_disk_injected_at_each_write_site(tmp_path, earlier, monkeypatch, site, args):

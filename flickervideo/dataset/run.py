@@ -16,18 +16,24 @@ workers share this file system.
 
 from __future__ import annotations
 
+import functools
 import os
 import shutil
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError, ParameterError
-from ..io.atomic import hidden_name
-from ..io.outdir import OutputKind, check_target, no_space, publish, remove_stale, reserve
-from ..io.provenance import provenance, write_json
-from ..sweep.cluster import chunk_ranges, map_chunks, write_part
+from ..io.outdir import OutputKind, check_target, no_space, reserve
+from ..io.provenance import provenance
+from ..sweep.cluster import (
+    Chunk,
+    choose_engine,
+    chunk_ranges,
+    open_partial,
+    publish_partial,
+    write_parts,
+)
 from .plan import DatasetPlan, plan_payload
 from .task import is_finished, render_chunk, render_folder
 
@@ -65,8 +71,6 @@ OUTPUT = _DatasetKind(
     folders={"index": r"part-\d{6}\.parquet"},
 )
 
-Chunk = tuple[int, int, int]
-
 
 @dataclass(frozen=True)
 class DatasetResult:
@@ -102,28 +106,20 @@ def _start(
     plan: DatasetPlan, target: Path, real: Path, *, resume: bool, overwrite: bool
 ) -> tuple[Path, list[Chunk]]:
     """The partial folder (new, or the killed run's when resuming) and the chunks."""
-    import json
-
-    check_target(target, kind=OUTPUT, overwrite=overwrite, target=real)
-    remove_stale(real)
-    partial = hidden_name(real, _PARTIAL, unique=False)
-    chunks = chunk_ranges(plan.n, plan.dataset.chunk_size)
     state = {"fingerprint": plan.fingerprint(), "chunk_size": plan.dataset.chunk_size}
-    stamp = partial / "partial.json"
-    if resume and stamp.is_file():
-        if json.loads(stamp.read_text(encoding="utf-8")) != state:
-            raise InputError(
-                f"{partial}: the unfinished dataset there was made from another dataset file, "
-                "scene or chunking; run without --resume to start again"
-            )
-        return partial, chunks
-    if resume:
-        raise InputError(f"{target}: no unfinished dataset to resume ({partial} does not exist)")
-    shutil.rmtree(partial, ignore_errors=True)
-    (partial / "index").mkdir(parents=True)
-    (partial / "renders").mkdir()
-    write_json(stamp, state)
-    return partial, chunks
+    partial = open_partial(
+        target,
+        real,
+        kind=OUTPUT,
+        suffix=_PARTIAL,
+        state=state,
+        resume=resume,
+        overwrite=overwrite,
+        folders=("index", "renders"),
+        made_from="dataset file, scene",
+        on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
+    )
+    return partial, chunk_ranges(plan.n, plan.dataset.chunk_size)
 
 
 def _done(index: Path, chunks: list[Chunk]) -> set[int]:
@@ -158,30 +154,11 @@ def _verified(plan: DatasetPlan, partial: Path, chunks: list[Chunk], done: set[i
     return out
 
 
-def _in_process(payload: str, todo: list[Chunk], folder: str) -> Iterator[tuple[int, int, bytes]]:
+def _in_process(
+    payload: str, folder: str, todo: Sequence[Chunk]
+) -> Iterator[tuple[int, int, bytes]]:
     for i, s, e in todo:
         yield i, e - s, render_chunk(payload, s, e, folder)
-
-
-def _engine(
-    plan: DatasetPlan, todo: list[Chunk], folder: Path, workers: int | None, scheduler: str | None
-) -> tuple[str, Iterator[tuple[int, int, bytes]]]:
-    """Where the chunks run (named for dataset.json) and the stream of their index rows."""
-    payload, where = plan_payload(plan), str(folder.resolve())
-    n_workers = workers or os.cpu_count() or 1
-    if scheduler is not None:
-        stream = map_chunks(
-            render_chunk, todo, head=(payload,), tail=(where,), scheduler=scheduler, prefix="ds"
-        )
-        return f"dask scheduler {scheduler}", stream
-    if n_workers == 1 or len(todo) <= 1:
-        return "in-process", _in_process(payload, todo, where)
-    n_workers = min(n_workers, len(todo))
-    engine = f"local dask cluster of {n_workers} processes"
-    stream = map_chunks(
-        render_chunk, todo, head=(payload,), tail=(where,), workers=n_workers, prefix="ds"
-    )
-    return engine, stream
 
 
 def run_dataset(
@@ -245,13 +222,13 @@ def run_dataset(
             _keep_or_remove(partial, exc, target)
             raise
         record = _record(plan, len(chunks), engine, seconds, rows, command)
-        try:
-            write_json(partial / MARKER, record)
-            (partial / "partial.json").unlink()
-            publish(partial, real)
-        except OSError as exc:
-            _keep_or_remove(partial, exc, target)
-            raise
+        publish_partial(
+            partial,
+            real,
+            marker=MARKER,
+            record=record,
+            on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
+        )
     return DatasetResult(target, plan.n, rows, seconds, engine, rendered)
 
 
@@ -299,15 +276,19 @@ def _evaluate(
     index = partial / "index"
     done = _verified(plan, partial, chunks, _done(index, chunks))
     todo = [c for c in chunks if c[0] not in done]
-    engine, stream = _engine(plan, todo, partial, workers, scheduler)
-    t = time.perf_counter()
-    if progress is not None:
-        progress(plan.n - sum(e - s for _, s, e in todo))
-    for i, count, data in stream:
-        write_part(index, i, data)
-        if progress is not None:
-            progress(count)
-    return time.perf_counter() - t, engine, sum(e - s for _, s, e in todo)
+    payload, where = plan_payload(plan), str(partial.resolve())
+    engine, stream = choose_engine(
+        render_chunk,
+        todo,
+        in_process=functools.partial(_in_process, payload, where),
+        head=(payload,),
+        tail=(where,),
+        workers=min(workers or os.cpu_count() or 1, len(todo)),  # no more workers than chunks
+        scheduler=scheduler,
+        prefix="ds",
+    )
+    seconds, count = write_parts(stream, index, n=plan.n, todo=todo, progress=progress)
+    return seconds, engine, count
 
 
 def _finish(partial: Path) -> int:

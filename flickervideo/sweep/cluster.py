@@ -1,23 +1,45 @@
 """Chunks of work on Dask: a local cluster or an existing scheduler, a bounded number in flight.
 
-Exports :data:`WORKER_ENVIRON`, :func:`chunk_ranges`, :func:`map_chunks` and
-:func:`write_part`, shared by sweeps (a chunk of configurations evaluated) and datasets (a
-chunk of configurations rendered). Results are yielded as chunks finish, so the client writes
-each as its Parquet part (atomically: a part is whole or absent) and memory holds a few chunks
-whatever the run's size.
+Exports :data:`WORKER_ENVIRON`, :func:`chunk_ranges`, :func:`open_partial`,
+:func:`choose_engine`, :func:`map_chunks`, :func:`write_part`, :func:`write_parts` and
+:func:`publish_partial`, shared by
+sweeps (a chunk of configurations evaluated) and datasets (a chunk of configurations rendered).
+A run is built in a partial folder beside its target, stamped with what it was made from so
+that ``resume`` continues only the same run. Results are yielded as chunks finish, so the
+client writes each as its Parquet part (atomically: a part is whole or absent) and memory holds
+a few chunks whatever the run's size.
 """
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
+import time
 import uuid
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
+from ..io.atomic import hidden_name
+from ..io.outdir import OutputKind, check_target, publish, remove_stale
+from ..io.provenance import write_json
 
-__all__ = ["WORKER_ENVIRON", "chunk_ranges", "map_chunks", "write_part"]
+__all__ = [
+    "WORKER_ENVIRON",
+    "Chunk",
+    "choose_engine",
+    "chunk_ranges",
+    "map_chunks",
+    "open_partial",
+    "publish_partial",
+    "write_part",
+    "write_parts",
+]
+
+#: A chunk: (index, first id, id after the last).
+Chunk = tuple[int, int, int]
 
 #: The local cluster's worker environment. Dask sets glibc's trim threshold to 64 KiB, which
 #: also freezes the mmap threshold at 128 KiB: every batch's MB-sized temporary would then be
@@ -31,6 +53,127 @@ WORKER_ENVIRON = {
 def chunk_ranges(n: int, size: int) -> list[tuple[int, int, int]]:
     """The chunks ``(index, start, stop)`` of ids ``0 .. n - 1``, ``size`` ids each."""
     return [(i, s, min(s + size, n)) for i, s in enumerate(range(0, n, size))]
+
+
+def open_partial(
+    target: Path,
+    real: Path,
+    *,
+    kind: OutputKind,
+    suffix: str,
+    state: Mapping[str, Any],
+    resume: bool,
+    overwrite: bool,
+    folders: Sequence[str],
+    made_from: str,
+    on_error: Callable[[Path, BaseException], None],
+) -> Path:
+    """The partial folder of a run into ``target`` (``real``: its resolved path).
+
+    A new one (``.<name>.<suffix>``, holding ``folders`` and ``partial.json`` with ``state``),
+    or with ``resume`` the killed run's, whose stamp must equal ``state``. A failure while
+    making it goes to ``on_error(partial, exc)`` before it is raised.
+
+    Raises
+    ------
+    InputError
+        For ``resume`` without an unfinished run, or one made from other input
+        (``made_from``: ``"sweep file"``, ...) or chunking.
+    """
+    what = kind.name
+    check_target(target, kind=kind, overwrite=overwrite, target=real)
+    remove_stale(real)
+    partial = hidden_name(real, suffix, unique=False)
+    stamp = partial / "partial.json"
+    if resume and stamp.is_file():
+        if json.loads(stamp.read_text(encoding="utf-8")) != state:
+            raise InputError(
+                f"{partial}: the unfinished {what} there was made from another {made_from} or "
+                "chunking; run without --resume to start again"
+            )
+        return partial
+    if resume:
+        raise InputError(f"{target}: no unfinished {what} to resume ({partial} does not exist)")
+    shutil.rmtree(partial, ignore_errors=True)
+    try:
+        for name in folders:
+            (partial / name).mkdir(parents=True)
+        write_json(stamp, dict(state))
+    except OSError as exc:
+        on_error(partial, exc)
+        raise
+    return partial
+
+
+def publish_partial(
+    partial: Path,
+    real: Path,
+    *,
+    marker: str,
+    record: Mapping[str, Any],
+    on_error: Callable[[Path, BaseException], None],
+) -> None:
+    """Write the run's record into ``partial``, drop its stamp and move it into place.
+
+    A failure goes to ``on_error(partial, exc)`` before it is raised.
+    """
+    try:
+        write_json(partial / marker, dict(record))
+        (partial / "partial.json").unlink()
+        publish(partial, real)
+    except OSError as exc:
+        on_error(partial, exc)
+        raise
+
+
+def choose_engine(
+    fn: Callable[..., Any],
+    todo: Sequence[Chunk],
+    *,
+    in_process: Callable[[Sequence[Chunk]], Iterator[tuple[int, int, Any]]],
+    head: Sequence[Any] = (),
+    tail: Sequence[Any] = (),
+    workers: int | None,
+    scheduler: str | None,
+    prefix: str = "chunk",
+) -> tuple[str, Iterator[tuple[int, int, Any]]]:
+    """Where the chunks run, named for the run's record, and the stream of their results.
+
+    A ``scheduler``'s cluster; this process (``in_process(todo)``) for one worker or one
+    chunk; else a local cluster of ``workers`` processes (default: the cores).
+    """
+    n_workers = workers or os.cpu_count() or 1
+    if scheduler is not None:
+        stream = map_chunks(fn, todo, head=head, tail=tail, scheduler=scheduler, prefix=prefix)
+        return f"dask scheduler {scheduler}", stream
+    if n_workers == 1 or len(todo) <= 1:
+        return "in-process", in_process(todo)
+    stream = map_chunks(fn, todo, head=head, tail=tail, workers=n_workers, prefix=prefix)
+    return f"local dask cluster of {n_workers} processes", stream
+
+
+def write_parts(
+    stream: Iterable[tuple[int, int, Any]],
+    folder: Path,
+    *,
+    n: int,
+    todo: Sequence[Chunk],
+    progress: Callable[[int], None] | None,
+) -> tuple[float, int]:
+    """Write each chunk of ``stream`` as its part in ``folder``: (seconds, configurations).
+
+    ``progress`` is called first with the configurations done before (``n`` less those of
+    ``todo``), then with each chunk's as it is written.
+    """
+    count = sum(e - s for _, s, e in todo)
+    t = time.perf_counter()
+    if progress is not None:
+        progress(n - count)
+    for i, size, data in stream:
+        write_part(folder, i, data)
+        if progress is not None:
+            progress(size)
+    return time.perf_counter() - t, count
 
 
 def write_part(folder: Path, index: int, data: bytes | Any) -> None:

@@ -16,12 +16,12 @@ A full disk is one :class:`~flickervideo.errors.InputError` naming the target.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
 import shutil
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,10 +29,16 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, ParameterError
-from ..io.atomic import hidden_name
-from ..io.outdir import OutputKind, check_target, no_space, publish, remove_stale, reserve
-from ..io.provenance import provenance, write_json
-from .cluster import chunk_ranges, map_chunks, write_part
+from ..io.outdir import OutputKind, check_target, no_space, reserve
+from ..io.provenance import provenance
+from .cluster import (
+    Chunk,
+    choose_engine,
+    chunk_ranges,
+    open_partial,
+    publish_partial,
+    write_parts,
+)
 from .engine import SweepPlan, evaluate_chunk, plan_payload
 
 __all__ = ["MARKER", "OUTPUT", "SweepResult", "run_sweep"]
@@ -120,52 +126,27 @@ def _check_size(plan: SweepPlan, target: Path, yes: bool) -> None:
 
 def _start(
     plan: SweepPlan, target: Path, real: Path, *, resume: bool, overwrite: bool
-) -> tuple[Path, list[tuple[int, int, int]]]:
+) -> tuple[Path, list[Chunk]]:
     """The partial folder (new, or the killed run's when resuming) and the chunks."""
-    check_target(target, kind=OUTPUT, overwrite=overwrite, target=real)
-    remove_stale(real)
-    partial = hidden_name(real, _PARTIAL, unique=False)
-    chunks = chunk_ranges(plan.n, plan.sweep.chunk_size)
     state = {"fingerprint": _fingerprint(plan), "chunk_size": plan.sweep.chunk_size}
-    stamp = partial / "partial.json"
-    if resume and stamp.is_file():
-        if json.loads(stamp.read_text(encoding="utf-8")) != state:
-            raise InputError(
-                f"{partial}: the unfinished sweep there was made from another sweep file or "
-                "chunking; run without --resume to start again"
-            )
-        return partial, chunks
-    if resume:
-        raise InputError(f"{target}: no unfinished sweep to resume ({partial} does not exist)")
-    shutil.rmtree(partial, ignore_errors=True)
-    try:
-        (partial / "results").mkdir(parents=True)
-        write_json(stamp, state)
-    except OSError as exc:
-        _keep_or_remove(partial, exc, target)
-        raise
-    return partial, chunks
+    partial = open_partial(
+        target,
+        real,
+        kind=OUTPUT,
+        suffix=_PARTIAL,
+        state=state,
+        resume=resume,
+        overwrite=overwrite,
+        folders=("results",),
+        made_from="sweep file",
+        on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
+    )
+    return partial, chunk_ranges(plan.n, plan.sweep.chunk_size)
 
 
-def _in_process(
-    plan: SweepPlan, chunks: list[tuple[int, int, int]]
-) -> Iterator[tuple[int, int, Any]]:
+def _in_process(plan: SweepPlan, chunks: Sequence[Chunk]) -> Iterator[tuple[int, int, Any]]:
     for i, s, e in chunks:
         yield i, e - s, _table(evaluate_chunk(plan, s, e).columns)
-
-
-def _engine(
-    plan: SweepPlan, todo: list[tuple[int, int, int]], workers: int | None, scheduler: str | None
-) -> tuple[str, Iterator[tuple[int, int, Any]]]:
-    """Where the chunks run (named for sweep.json) and the stream of their finished tables."""
-    n_workers = workers or os.cpu_count() or 1
-    if scheduler is not None:
-        stream = map_chunks(chunk_ipc, todo, head=(plan_payload(plan),), scheduler=scheduler)
-        return f"dask scheduler {scheduler}", stream
-    if n_workers == 1 or len(todo) <= 1:
-        return "in-process", _in_process(plan, todo)
-    engine = f"local dask cluster of {n_workers} processes"
-    return engine, map_chunks(chunk_ipc, todo, head=(plan_payload(plan),), workers=n_workers)
 
 
 def run_sweep(
@@ -232,20 +213,20 @@ def run_sweep(
             "files": files,
             **provenance(command=command),
         }
-        try:
-            write_json(partial / MARKER, record)
-            (partial / "partial.json").unlink()
-            publish(partial, real)
-        except OSError as exc:
-            _keep_or_remove(partial, exc, target)
-            raise
+        publish_partial(
+            partial,
+            real,
+            marker=MARKER,
+            record=record,
+            on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
+        )
     return SweepResult(target, plan.n, seconds, engine, evaluated)
 
 
 def _evaluate(
     plan: SweepPlan,
     partial: Path,
-    chunks: list[tuple[int, int, int]],
+    chunks: list[Chunk],
     workers: int | None,
     scheduler: str | None,
     progress: Callable[[int], None] | None,
@@ -254,15 +235,16 @@ def _evaluate(
     results = partial / "results"
     done = _done(results, chunks)  # once: each part's metadata read once, not once per chunk
     todo = [c for c in chunks if c[0] not in done]
-    engine, stream = _engine(plan, todo, workers, scheduler)
-    t = time.perf_counter()
-    if progress is not None:
-        progress(plan.n - sum(e - s for _, s, e in todo))
-    for i, count, data in stream:
-        write_part(results, i, data)
-        if progress is not None:
-            progress(count)
-    return time.perf_counter() - t, engine, sum(e - s for _, s, e in todo)
+    engine, stream = choose_engine(
+        chunk_ipc,
+        todo,
+        in_process=functools.partial(_in_process, plan),
+        head=(plan_payload(plan),),
+        workers=workers,
+        scheduler=scheduler,
+    )
+    seconds, count = write_parts(stream, results, n=plan.n, todo=todo, progress=progress)
+    return seconds, engine, count
 
 
 def _keep_or_remove(partial: Path, exc: BaseException, target: Path) -> None:
