@@ -15,23 +15,20 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import ConfigDict, Field, model_validator
+from pydantic import Field
 
 from ..io.formats import FORMATS
 from ..scene.fields import (
     FilePath,
     Integer,
     Name,
-    Section,
     Text,
     choice,
-    exactly_one,
-    fail,
     field,
     one_of_shapes,
 )
 from ..scene.spec import SceneFile
-from ..sweep.spec import AxisValues, SampleSpec
+from ..sweep.spec import AxisValues, SampleSpec, SpaceFile
 
 __all__ = ["DEFAULT_CHUNK", "DatasetFile"]
 
@@ -47,10 +44,8 @@ SceneValue = one_of_shapes(
 DEFAULT_CHUNK = 4
 
 
-class DatasetFile(Section):
+class DatasetFile(SpaceFile):
     """A dataset: a scene, the formats, the configurations (scene edits), the extra metrics."""
-
-    model_config = ConfigDict(json_schema_extra=exactly_one("axes", "sample"))
 
     name: Name | None = field(
         "dataset name, and the name of its output folder: at most 100 letters, digits and . _ - "
@@ -88,17 +83,3 @@ class DatasetFile(Section):
         [],
     )
     chunk_size: Integer = field("configurations per task (one index part)", DEFAULT_CHUNK, ge=1)
-
-    @model_validator(mode="after")
-    def _space(self) -> DatasetFile:
-        if (self.axes is None) == (self.sample is None):
-            raise fail("give either axes (a grid) or sample (points), not both or neither")
-        return self
-
-    @property
-    def axis_paths(self) -> tuple[str, ...]:
-        """The swept scene keys, in order."""
-        if self.axes is not None:
-            return tuple(self.axes)
-        assert self.sample is not None
-        return tuple(self.sample.ranges)

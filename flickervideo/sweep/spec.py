@@ -12,7 +12,7 @@ Sobol or Latin hypercube points in ranges), over dotted parameter paths such as
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any, Self
 
 from pydantic import ConfigDict, Field, model_validator
 
@@ -45,6 +45,7 @@ __all__ = [
     "NoiseSpec",
     "PixelSpec",
     "SampleSpec",
+    "SpaceFile",
     "SweepFile",
 ]
 
@@ -198,10 +199,36 @@ class MeasureSweepSpec(Section):
     )
 
 
-class SweepFile(Section):
-    """A sweep: a light, a camera, a pixel, the configurations and the metrics."""
+class SpaceFile(Section):
+    """A file that declares a configuration space: exactly one of ``axes`` and ``sample``.
+
+    The base of sweep and dataset files, which declare the two keys themselves (their
+    descriptions differ); this checks that one is given and names the swept paths.
+    """
 
     model_config = ConfigDict(json_schema_extra=exactly_one("axes", "sample"))
+
+    if TYPE_CHECKING:
+        axes: dict[str, Any] | None
+        sample: SampleSpec | None
+
+    @model_validator(mode="after")
+    def _space(self) -> Self:
+        if (self.axes is None) == (self.sample is None):
+            raise fail("give either axes (a grid) or sample (points), not both or neither")
+        return self
+
+    @property
+    def axis_paths(self) -> tuple[str, ...]:
+        """The swept paths (keys), in order."""
+        if self.axes is not None:
+            return tuple(self.axes)
+        assert self.sample is not None
+        return tuple(self.sample.ranges)
+
+
+class SweepFile(SpaceFile):
+    """A sweep: a light, a camera, a pixel, the configurations and the metrics."""
 
     name: Name | None = field(
         "sweep name, and the name of its output folder: at most 100 letters, digits and . _ - "
@@ -224,17 +251,3 @@ class SweepFile(Section):
         "also the phase-averaged metrics (the limit of a long video; slow)", False
     )
     chunk_size: Integer = field("configurations per chunk (one Parquet part)", 20000, ge=1)
-
-    @model_validator(mode="after")
-    def _space(self) -> SweepFile:
-        if (self.axes is None) == (self.sample is None):
-            raise fail("give either axes (a grid) or sample (points), not both or neither")
-        return self
-
-    @property
-    def axis_paths(self) -> tuple[str, ...]:
-        """The swept parameter paths, in order."""
-        if self.axes is not None:
-            return tuple(self.axes)
-        assert self.sample is not None
-        return tuple(self.sample.ranges)
