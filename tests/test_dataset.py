@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -100,55 +99,6 @@ def files(folder: Path) -> dict[str, bytes]:
     found = sorted((folder / "renders").glob("*/frames/*.exr"))
     found += sorted((folder / "renders").glob("*/groundtruth.csv"))
     return {str(p.relative_to(folder)): p.read_bytes() for p in found}
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-@pytest.fixture(scope="module")
-def cluster(tmp_path_factory):
-    """The address of a scheduler with two single-threaded workers (another working folder)."""
-    from distributed import Client
-
-    here = tmp_path_factory.mktemp("dask")
-    port = _free_port()
-    addr = f"tcp://127.0.0.1:{port}"
-    scheduler = f"-m distributed.cli.dask_scheduler --host 127.0.0.1 --port {port} --no-dashboard"
-    worker = f"-m distributed.cli.dask_worker {addr} --nworkers 1 --nthreads 1 --no-dashboard"
-    procs = []
-    logs = []
-    try:
-        for i, c in enumerate((scheduler, worker, worker)):
-            logs.append(open(here / f"log{i}.txt", "wb"))  # closed in the finally
-            procs.append(
-                subprocess.Popen([sys.executable, *c.split()], cwd=here, stdout=logs[-1],
-                                 stderr=logs[-1])
-            )  # fmt: skip
-        deadline, workers = time.monotonic() + 60, 0
-        while workers < 2:
-            assert all(p.poll() is None for p in procs), "a Dask process died"
-            assert time.monotonic() < deadline, "the Dask cluster did not start in 60 s"
-            try:
-                with Client(addr, timeout="5s") as client:
-                    workers = len(client.scheduler_info()["workers"])
-            except OSError:
-                pass
-            time.sleep(0.1 if workers < 2 else 0)
-        yield addr
-    finally:  # the workers first: with their scheduler gone they wait to reconnect
-        for group in (procs[1:], procs[:1]):
-            for p in group:
-                p.terminate()
-            for p in group:
-                try:
-                    p.wait(timeout=15)
-                except subprocess.TimeoutExpired:
-                    p.kill()
-        for log in logs:
-            log.close()
 
 
 @pytest.fixture(scope="module")

@@ -34,6 +34,7 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 from _cli import run_cli
+from _ports import free_port
 
 import flickervideo
 from flickervideo.errors import FlickerVideoError, InputError, ParameterError, SceneError
@@ -303,62 +304,6 @@ def test_sample_points_do_not_depend_on_chunking(tmp_path, method):
 
 # ---------------------------------------------------------------------------------------------
 # 3. a real Dask cluster: a scheduler and two worker processes
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-@pytest.fixture(scope="module")
-def cluster(tmp_path_factory):
-    """The address of a scheduler with two single-threaded workers (another working folder)."""
-    from distributed import Client
-
-    here = tmp_path_factory.mktemp("dask")
-    port = _free_port()
-    addr = f"tcp://127.0.0.1:{port}"
-    scheduler = f"-m distributed.cli.dask_scheduler --host 127.0.0.1 --port {port} --no-dashboard"
-    worker = f"-m distributed.cli.dask_worker {addr} --nworkers 1 --nthreads 1 --no-dashboard"
-    commands = [[sys.executable, *c.split()] for c in (scheduler, worker, worker)]
-    procs: list[subprocess.Popen[bytes]] = []
-    logs = []
-    try:
-        for i, command in enumerate(commands):
-            log = open(here / f"log{i}.txt", "wb")  # closed in the finally
-            logs.append(log)
-            procs.append(subprocess.Popen(command, cwd=here, stdout=log, stderr=log))
-        deadline = time.monotonic() + 60
-        workers = 0
-        while workers < 2:
-            dead = [p.args for p in procs if p.poll() is not None]
-            if dead or time.monotonic() > deadline:
-                text = "\n".join((here / f"log{i}.txt").read_text() for i in range(len(procs)))
-                pytest.fail(
-                    f"the Dask cluster did not start ({workers} workers; dead: {dead}):\n"
-                    f"{text[-3000:]}"
-                )
-            try:
-                with Client(addr, timeout="5s") as client:
-                    workers = len(client.scheduler_info()["workers"])
-            except OSError:
-                pass
-            if workers < 2:
-                time.sleep(0.2)
-        yield addr
-    finally:  # the workers first: with their scheduler gone they wait to reconnect
-        for group in (procs[1:], procs[:1]):
-            for p in group:
-                p.terminate()
-            for p in group:
-                try:
-                    p.wait(timeout=15)
-                except subprocess.TimeoutExpired:
-                    p.kill()
-                    p.wait(timeout=15)
-        for log in logs:
-            log.close()
 
 
 def test_a_real_cluster_changes_nothing(reference, cluster, tmp_path):
@@ -734,7 +679,7 @@ def test_sweep_json_runs_again_to_the_same_table(reference, tmp_path):
 def test_an_unreachable_scheduler_leaves_nothing(tmp_path):
     out = tmp_path / "o"
     with pytest.raises(InputError, match=r"no Dask scheduler answers there"):
-        run_sweep(sweep_from_dict(SWEEP), out, scheduler=f"tcp://127.0.0.1:{_free_port()}")
+        run_sweep(sweep_from_dict(SWEEP), out, scheduler=f"tcp://127.0.0.1:{free_port()}")
     assert list(tmp_path.iterdir()) == []
 
 
