@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 __all__ = [
+    "add_engine",
     "add_metric",
     "add_output",
     "add_overwrite",
@@ -52,6 +53,26 @@ def add_output(p: argparse.ArgumentParser, default: str | None, help_default: st
         metavar="DIR",
         help=f"output folder (default: {help_default})",
     )
+
+
+def add_engine(p: argparse.ArgumentParser, what: str, *, scheduler_note: str = "") -> None:
+    """``--workers``, ``--scheduler`` and ``--resume`` of a chunked run (``what``: "sweep")."""
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="worker processes of a local Dask cluster (default: the number of cores; 1: run "
+        "in this process)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="send the chunks to an existing Dask scheduler (tcp://HOST:PORT) instead"
+        + scheduler_note,
+    )
+    p.add_argument("--resume", action="store_true", help=f"continue a killed {what}")
 
 
 def add_overwrite(p: argparse.ArgumentParser, what: str) -> None:

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from .._progress import Progress
-from ._args import add_output, add_overwrite, add_quiet
+from ._args import add_engine, add_output, add_overwrite, add_quiet
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
@@ -26,22 +26,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
     p.add_argument("dataset", metavar="DATASET", help="dataset file, or a shipped dataset's name")
     add_output(p, None, "outputs/<name>")
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        metavar="N",
-        help="worker processes of a local Dask cluster (default: the number of cores; 1: run "
-        "in this process)",
-    )
-    p.add_argument(
-        "--scheduler",
-        default=None,
-        metavar="ADDRESS",
-        help="send the chunks to an existing Dask scheduler (tcp://HOST:PORT) instead; its "
-        "workers must see DIR at the same path",
-    )
-    p.add_argument("--resume", action="store_true", help="continue a killed dataset")
+    add_engine(p, "dataset", scheduler_note="; its workers must see DIR at the same path")
     p.add_argument("--yes", action="store_true", help="run a dataset too large for the disk")
     add_overwrite(p, "a dataset")
     add_quiet(p)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .._progress import Progress
 from ._args import (
+    add_engine,
     add_metric,
     add_output,
     add_overwrite,
@@ -32,21 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
     p.add_argument("sweep", metavar="SWEEP", help="sweep file, or a shipped sweep's name")
     add_output(p, None, "outputs/sweeps/<name>")
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        metavar="N",
-        help="worker processes of a local Dask cluster (default: the number of cores; 1: run "
-        "in this process)",
-    )
-    p.add_argument(
-        "--scheduler",
-        default=None,
-        metavar="ADDRESS",
-        help="send the chunks to an existing Dask scheduler (tcp://HOST:PORT) instead",
-    )
-    p.add_argument("--resume", action="store_true", help="continue a killed sweep")
+    add_engine(p, "sweep")
     add_metric(p, "a column of the results")
     p.add_argument("--yes", action="store_true", help="run a very large sweep anyway")
     add_overwrite(p, "a sweep")
