@@ -524,8 +524,9 @@ def _outputs_digest():
 
 def test_single_light_outputs_are_bit_identical_to_before_batches():
     """Integrals, levels, means and extremes of every shared test case, as the code before
-    batches computed them (first taken with commit a4b989b; re-taken, same code, on numpy's x86-64-v3
-    code paths, which tests/conftest.py pins: AVX-512 kernels round exp and sin otherwise)."""
+    batches computed them (first taken with commit a4b989b; re-taken, same code, on numpy's
+    x86-64-v3 code paths, which tests/conftest.py pins: AVX-512 kernels round exp and sin
+    otherwise)."""
     assert _outputs_digest() == "a69ac57eeba6b3866940f099b6d536212a59e6405626dac53b228a440a563a54"
 
 
