@@ -1,6 +1,6 @@
 """A headless Chromium driven over the DevTools protocol: load a page, evaluate, screenshot.
 
-Debian's ``chromium`` package (installed by ``.ci/run``); nothing downloads a browser. The
+Debian's ``chromium`` package (``tests/install-tools.sh`` installs it); nothing downloads a browser. The
 protocol runs over the browser's local WebSocket, with tornado's client (a dependency of
 ``distributed``). Console errors, uncaught exceptions and failed loads are collected while the
 page runs.
@@ -34,7 +34,10 @@ class Browser:
 
     def __init__(self) -> None:
         if CHROMIUM is None:
-            raise RuntimeError("no chromium on PATH: apt-get install chromium (see .ci/run)")
+            raise RuntimeError(
+                "no chromium on PATH: run sh tests/install-tools.sh (Debian: apt-get install "
+                "chromium)"
+            )
         self.profile = tempfile.mkdtemp(prefix="fv-chromium-")
         self.proc = subprocess.Popen(
             [

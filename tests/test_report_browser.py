@@ -5,8 +5,8 @@ table holds every ROI of the folder (read from ``rois.json`` / ``metrics.json``)
 not blank. On a render's page the video reaches ``readyState`` 4, and a seek to frame k shows
 frame k: the picture the browser draws (read back through a canvas) is compared, row profile by
 row profile, with every frame of the MP4 as PyAV decodes it, and frame k is the nearest. Header
-clicks sort the table. ``.ci/run`` installs ``chromium`` with apt-get; without it these tests
-fail (they do not skip).
+clicks sort the table. The README's test command installs ``chromium`` first
+(``tests/install-tools.sh``); without it these tests fail (they do not skip).
 """
 
 from __future__ import annotations
