@@ -1,9 +1,9 @@
 """A headless Chromium driven over the DevTools protocol: load a page, evaluate, screenshot.
 
 Debian's ``chromium`` package (``tests/install-tools.sh`` installs it); nothing downloads a
-browser. The protocol runs over the browser's local WebSocket, with tornado's client (a dependency of
-``distributed``). Console errors, uncaught exceptions and failed loads are collected while the
-page runs.
+browser. The protocol runs over the browser's local WebSocket, with tornado's client (a
+dependency of ``distributed``). Console errors, uncaught exceptions and failed loads are
+collected while the page runs.
 """
 
 from __future__ import annotations
