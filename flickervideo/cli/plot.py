@@ -35,7 +35,8 @@ _SIGNATURE = b"flickervideo timing diagram"
 HELP = "draw a scene's timing diagram (PNG, SVG, PDF, JPEG, ...)"
 DESCRIPTION = (
     "Draw each light's waveform over a few frames with the exposure windows (every exposure of "
-    "an HDR sensor) of a selection of rows. It starts at the scene's first measured frame "
+    "an HDR sensor) of the first and last rows it covers shaded, above the exposure windows of "
+    "a selection of rows drawn as bars. It starts at the scene's first measured frame "
     "(measure.start_frame), where its lights flicker, unless --start-ms says otherwise."
 )
 
@@ -93,8 +94,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         type=rows,
         default=9,
         metavar="N|R1,R2,...",
-        help="the rows whose exposure windows are drawn: a number of rows spread from the top "
-        "to the bottom (default 9), or the rows themselves, e.g. 0,540,1079",
+        help="the rows whose exposure windows the lower panel draws as bars: a number of rows "
+        "spread from the top to the bottom (default 9), or the rows themselves, e.g. 0,540,1079 "
+        "(each light's panel shades the first and last rows that light covers)",
     )
     p.set_defaults(run=run)
 
