@@ -4,11 +4,19 @@ Sources: ``run.json`` and ``rois.json`` of the render (the page must show their 
 OpenEXR reading the render's frames (the streak images), the band period's formula
 ``1 / (f x line_time)``, and Python's ``html.parser`` for the page's structure. The browser
 checks are in ``test_report_browser.py``.
+
+The figures a render's page draws are captured as matplotlib figures and their tick labels read
+after drawing: none may show more than 8 significant digits (the chart's constant references
+vary by ~1e-15 of themselves, floating-point rounding of their exact integrals, which an axis
+fitted to the data blew up to 17-digit labels), and a series constant to 1e-9 of its magnitude
+says so. Progress: each pass of the page has its own label and a total equal to the items it
+then reports done (the frames of the render, once per pass over them; one per figure drawn).
 """
 
 from __future__ import annotations
 
 import json
+import re
 from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote
@@ -21,10 +29,11 @@ from _cli import run_cli
 
 from flickervideo.io.frames import open_frames
 from flickervideo.render import render
-from flickervideo.report.html import write_report
+from flickervideo.report.html import figures, write_report
 from flickervideo.report.html.banding import band_rows, streaks
 from flickervideo.report.html.overlay import display_width, place_labels
-from flickervideo.scene import load_scene, scene_from_dict
+from flickervideo.report.html.sources import read_series
+from flickervideo.scene import load_scene, scene_from_dict, with_frames
 
 SCENES = Path(__file__).resolve().parents[1] / "flickervideo" / "scenes"
 
@@ -164,3 +173,147 @@ def test_the_cli_writes_the_page(rendered):
     text = page.read_text(encoding="utf-8")
     assert text.startswith("<!DOCTYPE html>") and "prefers-color-scheme: dark" in text
     assert not list(rendered.glob(".report.html.*"))  # written whole, no temporary left
+
+
+def _cut_chart(root: Path) -> Path:
+    """The chart with three of its lamps, 460 px wide, 12 frames: its constant references."""
+    data = yaml.safe_load((SCENES / "p2020_chart.yaml").read_text(encoding="utf-8"))
+    keep = {"led_70hz_d10", "off_reference", "dc_on_reference"}
+    data["lights"] = [lp for lp in data["lights"] if lp["name"] in keep]
+    data["camera"]["width"] = 460
+    scene = with_frames(scene_from_dict(data, base=SCENES, name="chart_cut"), 12)
+    return render(scene, root / "chart", formats=["exr"]).folder
+
+
+@pytest.fixture(scope="module")
+def drawn(rendered, tmp_path_factory):
+    """Per page: the figures it drew (matplotlib, after drawing) and its progress phases."""
+    root = tmp_path_factory.mktemp("drawn")
+    hdr = yaml.safe_load((SCENES / "headlamp_hdr.yaml").read_text(encoding="utf-8"))
+    hdr["camera"]["frames"] = 8
+    folders = {
+        "traffic_light": rendered,
+        "chart_cut": _cut_chart(root),
+        "headlamp_hdr": render(
+            scene_from_dict(hdr, base=SCENES, name="headlamp_hdr"), root / "hdr", formats=["exr"]
+        ).folder,
+    }
+    out = {}
+    real_png = figures.png
+    for name, folder in folders.items():
+        figs, phases = [], []
+
+        def png(fig, _figs=figs, **kw):
+            uri = real_png(fig, **kw)  # draws the figure: its tick labels are set
+            _figs.append(fig)
+            return uri
+
+        def phase(label, total, unit, _phases=phases):
+            entry = {"label": label, "total": total, "unit": unit, "done": 0}
+            _phases.append(entry)
+            return lambda: entry.update(done=entry["done"] + 1)
+
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(figures, "png", png)
+            write_report(folder, out=root / f"{name}.html", progress=phase)
+        out[name] = {"folder": folder, "figures": figs, "phases": phases}
+    return out
+
+
+def _digits(label: str) -> int:
+    """The most significant digits of a number in a tick label (0 for no number)."""
+    numbers = re.findall(r"(\d*\.?\d+)(?:e[-\u2212+]?\d+)?", label.replace("\u2212", "-"))
+    return max((len(n.replace(".", "").lstrip("0")) for n in numbers), default=0)
+
+
+def _tick_labels(fig) -> list[str]:
+    """Every tick label and offset text of a drawn figure, colour bars and secondary axes too."""
+    axes = list(fig.get_axes())
+    axes += [child for ax in axes for child in ax.child_axes]
+    out = []
+    for ax in axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            out += [t.get_text() for t in axis.get_ticklabels() if t.get_visible()]
+            out.append(axis.get_offset_text().get_text())
+    return [t for t in out if t]
+
+
+def test_digits_counts_what_a_label_shows():
+    assert _digits("1.2500000000000") == 14 and _digits("0.0001187") == 4
+    assert _digits("\u22120.5") == 1 and _digits("1e\u22125") == 1 and _digits("frame 61") == 2
+    assert _digits("2000") == 4 and _digits("") == 0
+
+
+@pytest.mark.parametrize("name", ["traffic_light", "chart_cut", "headlamp_hdr"])
+def test_no_tick_label_of_a_render_page_has_over_8_digits(drawn, name):
+    page = drawn[name]
+    assert len(page["figures"]) >= 3
+    for fig in page["figures"]:
+        labels = _tick_labels(fig)
+        assert labels, fig
+        worst = max(labels, key=_digits)
+        assert _digits(worst) <= 8, (fig.get_suptitle(), worst)
+
+
+def test_the_chart_references_are_drawn_constant(drawn):
+    folder = drawn["chart_cut"]["folder"]
+    truth = read_series(folder / "groundtruth.csv")
+    for name, value in (("off_reference", 1.25), ("dc_on_reference", 3.75)):
+        spread = np.ptp(truth[name])
+        assert 0 < spread < 1e-9 * value  # the premise: rounding, not a constant, in the file
+    grid = drawn["chart_cut"]["figures"][0]
+    panels = {ax.get_title(): ax for ax in grid.get_axes()}
+    for name, value in (("off_reference", 1.25), ("dc_on_reference", 3.75)):
+        ax = panels[name]
+        assert [t.get_text() for t in ax.texts] == [f"constant, value {value:g}"]
+        assert ax.get_ylim() == pytest.approx((0.95 * value, 1.05 * value), rel=1e-12)
+
+
+@pytest.mark.parametrize("magnitude", [7.6e-5, 0.25, 3.75, 1.0e4])
+@pytest.mark.parametrize("rel", [0.0, 1e-15, 1e-12, 1e-9, 3e-9, 1e-7, 1e-5, 1e-3, 0.3])
+def test_a_series_axis_shows_at_most_8_digits(magnitude, rel):
+    """A series of relative range ``rel`` about ``magnitude``: constant iff rel <= 1e-9."""
+    x = magnitude * (1 + rel * np.sin(np.arange(40.0)) / 2)  # range rel x magnitude, nearly
+    spread = float(np.ptp(x))
+    fig = figures.series_grid(["a"], 30.0, truth={"a": x}, measured={}, unit="au")
+    figures.png(fig)
+    (ax,) = fig.get_axes()
+    assert max(_digits(t) for t in _tick_labels(fig)) <= 8
+    constant = spread <= 1e-9 * float(np.abs(x).max())
+    assert [t.get_text() for t in ax.texts] == (
+        [f"constant, value {float(x.mean()):.6g}"] if constant else []
+    )
+    lo, hi = ax.get_ylim()
+    assert lo <= x.min() and x.max() <= hi  # the data inside the axis
+
+
+def test_each_pass_of_the_page_has_its_own_count(drawn):
+    for name, page in drawn.items():
+        frames = open_frames(page["folder"]).n_frames
+        phases = page["phases"]
+        assert [p["done"] for p in phases] == [p["total"] for p in phases], name
+        got = [(p["label"], p["total"], p["unit"]) for p in phases]
+        head = [("measuring frames", frames, "frame"), ("banding images", frames, "frame")]
+        assert got[:2] == head, name
+        assert got[-1] == ("figures", len(page["figures"]), "figure"), name
+        if name == "headlamp_hdr":  # the frames up to the one whose exposures are shown
+            (label, total, unit) = got[2]
+            assert label == "exposure frames" and 1 <= total <= frames and unit == "frame"
+        else:
+            assert len(got) == 3, name
+
+
+def test_the_cli_shows_a_line_per_pass(rendered):
+    rc, _, err = run_cli(["report", str(rendered)])
+    assert rc == 0
+    frames = open_frames(rendered).n_frames
+    name = rendered.name
+    for label, total, unit in (
+        ("measuring frames", frames, "frames"),
+        ("banding images", frames, "frames"),
+        ("figures", 10, "figures"),  # series, timing, and 2 of each of the 4 lights
+    ):
+        lines = [ln for ln in err.splitlines() if ln.startswith(f"report {name}: {label}: ")]
+        assert lines[0].startswith(f"report {name}: {label}: 0/{total} {unit} ")
+        assert lines[-1].startswith(f"report {name}: {label}: {total}/{total} {unit} ")
+        assert all(f"/{total} {unit} " in ln for ln in lines)  # one total per line, all along

@@ -7,6 +7,11 @@ frame k: the picture the browser draws (read back through a canvas) is compared,
 row profile, with every frame of the MP4 as PyAV decodes it, and frame k is the nearest. Header
 clicks sort the table. ``.ci/run`` installs ``chromium`` with apt-get; without it these tests
 fail (they do not skip).
+
+Nothing is cut off at any window width from 800 px: the page never scrolls sideways, a table
+wider than the page scrolls in its own box (overflow auto) whose scroll bar is in view (the box
+no taller than the window), no cell's or caption's text overflows its box (scrollWidth against
+clientWidth), and every image and caption ends inside the window (bounding boxes).
 """
 
 from __future__ import annotations
@@ -26,7 +31,9 @@ from matplotlib import image
 from flickervideo.measure import measure, open_measurement, write_measure_report
 from flickervideo.render import render
 from flickervideo.report.html import write_report
-from flickervideo.scene import scene_from_dict
+from flickervideo.report.html.page import Page as HtmlPage
+from flickervideo.report.html.page import table
+from flickervideo.scene import load_scene, scene_from_dict
 from flickervideo.sweep import run_sweep, sweep_from_dict
 from flickervideo.sweep.report import write_report as write_sweep_report
 
@@ -215,3 +222,73 @@ def test_measure_and_sweep_pages_load_clean(browser, folders, name):
         want = [r["name"] for r in json.loads((folder / "metrics.json").read_text())["rois"]]
         assert rows == want
     _not_blank(png)
+
+
+CLIPPED = """(() => {
+  const doc = document.documentElement, vw = doc.clientWidth, vh = window.innerHeight, bad = [];
+  const box = (el) => el.getBoundingClientRect();
+  if (doc.scrollWidth > vw) bad.push(['page', doc.scrollWidth]);
+  for (const scroll of document.querySelectorAll('.scroll')) {
+    if (box(scroll).right > vw + 0.5) bad.push(['table box', box(scroll).right]);
+    if (scroll.scrollWidth > scroll.clientWidth) {
+      const how = getComputedStyle(scroll).overflowX;
+      if (how !== 'auto' && how !== 'scroll') bad.push(['wide table, no scroll', how]);
+      if (box(scroll).height > vh) bad.push(['scroll bar out of view', box(scroll).height]);
+    }
+  }
+  for (const c of document.querySelectorAll('th, td, caption, .caption'))
+    if (c.scrollWidth > c.clientWidth + 0.5) bad.push(['text cut', c.textContent]);
+  const shown = 'figure img, figcaption, caption, .caption, dl.facts';
+  for (const el of document.querySelectorAll(shown)) {
+    const scroll = el.closest('.scroll');  // inside a scroll box: within what it shows
+    const edge = scroll ? Math.min(box(scroll).right, vw) : vw;
+    if (box(el).right > edge + 0.5) bad.push(['cut off', el.tagName, el.textContent.slice(0, 40)]);
+  }
+  return {bad, tables: document.querySelectorAll('table.data').length, width: vw};
+})()"""
+
+
+def _wide_table_page(path: Path) -> Path:
+    """The chart's 43 ROIs in the render page's 12 columns, with a long caption."""
+    scene = load_scene(SCENES / "p2020_chart.yaml")
+    head = [
+        "ROI",
+        "light",
+        "f (Hz)",
+        "apparent (Hz)",
+        *(
+            f"{m} {k}"
+            for m in ("FMI", "FDI", "MMP")
+            for k in ("exact (light)", "measured (camera Y)")
+        ),
+        "X_ref,on of the truth",
+        "saturated",
+    ]
+    values = [1997.5, 13.25, 0.0001187, 7.682e-05, 0.6897, 0.7586, 0.3448, 0.2069]
+    rows = [[r.name, r.name, *values, "segment_mean", False] for r in scene.rois]
+    page = HtmlPage("wide", "a wide table")
+    page.add("rois", "ROIs", table(head, rows, caption="Exact and measured. " * 30, table_id="t"))
+    path.write_text(page.html(), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("width", [800, 1024, 1280, 1920])
+def test_nothing_is_cut_off_at_any_width(browser, folders, tmp_path, width):
+    """The render pages (au and HDR), a measure page and the chart's 43 ROIs in a table."""
+    pages = [folders["banding_ac50"], folders["headlamp_hdr"], folders["measure_mp4"]]
+    paths = [f / "report.html" for f in pages] + [_wide_table_page(tmp_path / "wide.html")]
+
+    async def check(page):
+        metrics = {"width": width, "height": 900, "deviceScaleFactor": 1, "mobile": False}
+        await page.send("Emulation.setDeviceMetricsOverride", **metrics)
+        seen = []
+        for path in paths:
+            await _open(page, path)
+            seen.append((path, await page.js(CLIPPED)))
+        return seen, page.errors
+
+    seen, errors = _run(browser, check)
+    assert errors == []
+    for path, got in seen:
+        assert got["width"] <= width and got["tables"] >= 1, path
+        assert got["bad"] == [], (path, got["bad"])

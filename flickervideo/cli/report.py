@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 
 from .._progress import Progress
 
@@ -31,18 +32,44 @@ def run(args: argparse.Namespace) -> int:
     """Write the page; print its path."""
     from pathlib import Path
 
-    from ..report.html import folder_kind, write_report
+    from ..report.html import write_report
 
     folder = Path(args.folder)
-    kind = folder_kind(folder)
-    frames = 0
-    if kind == "render":
-        from ..report.html.sources import read_json
-
-        frames = 2 * int(read_json(folder / "run.json").get("timing", {}).get("frames") or 0)
-    with Progress(
-        frames, label=f"report {folder.name}", unit="frame", enabled=not args.quiet and frames > 0
-    ) as bar:
-        page = write_report(folder, out=args.output, progress=bar.update)
+    with _Phases(f"report {folder.name}", enabled=not args.quiet) as phases:
+        page = write_report(folder, out=args.output, progress=phases)
     print(f"wrote {page}")
     return 0
+
+
+class _Phases:
+    """One progress line per pass of the page's work, each with its own label and count.
+
+    Called as ``phases(label, total, unit)`` at the start of a pass: ends the previous line and
+    starts one (shown at once, at 0, so that a slow first item does not look like a stall).
+    """
+
+    def __init__(self, label: str, *, enabled: bool) -> None:
+        self.label = label
+        self.enabled = enabled
+        self._bar: Progress | None = None
+
+    def __call__(self, label: str, total: int, unit: str) -> Callable[[], None]:
+        self.close()
+        bar = Progress(
+            total, label=f"{self.label}: {label}", unit=unit, enabled=self.enabled and total > 0
+        )
+        bar.update(0)
+        self._bar = bar
+        return bar.update
+
+    def close(self) -> None:
+        """End the current line."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def __enter__(self) -> _Phases:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from ...errors import InputError
 from ...io.atomic import atomic_path
@@ -42,9 +43,13 @@ def write_report(
     folder: str | os.PathLike[str],
     *,
     out: str | os.PathLike[str] | None = None,
-    progress: Callable[[], None] | None = None,
+    progress: Callable[[str, int, str], Callable[..., Any]] | None = None,
 ) -> Path:
-    """Write the folder's report page (default ``DIR/report.html``) whole; return its path."""
+    """Write the folder's report page (default ``DIR/report.html``) whole; return its path.
+
+    ``progress(label, total, unit)`` hears of each pass of a render's page in turn and returns
+    what records one item of it done (:data:`~flickervideo.report.html.render.Phase`).
+    """
     src = Path(folder)
     kind = folder_kind(src)
     target = Path(out) if out is not None else src / "report.html"

@@ -1,9 +1,15 @@
 """The report's figures, drawn with matplotlib and inlined as PNG.
 
 Exports :func:`png`, :func:`series_grid`, :func:`streak_figure`, :func:`profile_figure`,
-:func:`frame_figure` and :func:`exposure_panels`. Figures have a white background (they sit on a
-white card in dark mode too), labelled axes with units, and small multiples rather than a dozen
-colours in one plot.
+:func:`frame_figure`, :func:`exposure_panels` and :func:`value_limits`. Figures have a white
+background (they sit on a white card in dark mode too), labelled axes with units, and small
+multiples rather than a dozen colours in one plot.
+
+An axis never magnifies rounding (:func:`value_limits`): values whose range is below
+:data:`CONSTANT_REL` of their magnitude are drawn as the constant they are, mid-axis, with a
+label giving the value (a constant lamp's exact series varies by 1e-13 of itself from the
+floating-point arithmetic of its integrals), and no axis spans less than :data:`MIN_SPAN_REL` of
+its values' magnitude, so that no tick label needs more than 8 significant digits.
 """
 
 from __future__ import annotations
@@ -19,6 +25,8 @@ import numpy.typing as npt
 from .page import png_uri
 
 __all__ = [
+    "CONSTANT_REL",
+    "MIN_SPAN_REL",
     "exposure_panels",
     "frame_figure",
     "png",
@@ -26,11 +34,55 @@ __all__ = [
     "series_grid",
     "still",
     "streak_figure",
+    "value_limits",
 ]
 
 FloatArray = npt.NDArray[np.float64]
 TRUTH = "#1f77b4"
 MEASURED = "#d62728"
+#: Values whose range is at most this fraction of their magnitude are drawn as a constant.
+CONSTANT_REL = 1e-9
+#: The narrowest span of an axis, as a fraction of its values' magnitude: its ticks, about a
+#: fifth of it apart, then need at most 8 significant digits (1.2500025 for a step of 2.5e-6).
+MIN_SPAN_REL = 1e-5
+
+
+def value_limits(*values: npt.ArrayLike | None) -> tuple[float, float, float | None] | None:
+    """Axis limits for ``values`` (arrays, None skipped): (low, high, the constant or None).
+
+    None when no value is finite (matplotlib's own limits then). Values whose range is at most
+    :data:`CONSTANT_REL` of their magnitude give their mean as the constant, with limits 5 % of
+    it either side (+-1 about 0); others their range widened to at least :data:`MIN_SPAN_REL`
+    of their magnitude, plus matplotlib's usual 5 % margins.
+    """
+    arrays = [np.asarray(v, dtype=np.float64).ravel() for v in values if v is not None]
+    v = np.concatenate(arrays) if arrays else np.empty(0)
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return None
+    lo, hi = float(v.min()), float(v.max())
+    magnitude = max(abs(lo), abs(hi))
+    if hi - lo <= CONSTANT_REL * magnitude:
+        value = float(v.mean())
+        half = 0.05 * abs(value) or 1.0
+        return value - half, value + half, value
+    mid, half = 0.5 * (lo + hi), 0.5 * max(hi - lo, MIN_SPAN_REL * magnitude)
+    return mid - 1.1 * half, mid + 1.1 * half, None
+
+
+def _limit_y(ax: Any, *values: npt.ArrayLike | None) -> float | None:
+    """Set the y limits of ``ax`` for ``values``; label a constant. Returns the constant."""
+    limits = value_limits(*values)
+    if limits is None:
+        return None
+    lo, hi, constant = limits
+    ax.set_ylim(lo, hi)
+    ax.ticklabel_format(axis="y", useOffset=False)
+    if constant is not None:
+        ax.text(0.98, 0.94, f"constant, value {constant:.6g}", transform=ax.transAxes,
+                ha="right", va="top", fontsize=7,
+                bbox={"facecolor": "white", "edgecolor": "0.7", "pad": 1.5})  # fmt: skip
+    return constant
 
 
 def png(fig: Any, *, dpi: int = 100) -> str:
@@ -69,7 +121,7 @@ def series_grid(
             ax.axvspan(0, start_frame / fps, color="0.85", lw=0)
         ax.set_title(name, fontsize=9)
         ax.tick_params(labelsize=7)
-        ax.ticklabel_format(axis="y", useOffset=False)
+        _limit_y(ax, truth.get(name), measured.get(name))
         ax.grid(alpha=0.3)
     for ax in axes[n:]:
         ax.set_visible(False)
@@ -91,11 +143,16 @@ def streak_figure(streak: FloatArray, *, r0: int, fps: float, name: str, unit: s
     fig = Figure(figsize=(7.5, 4.0), layout="constrained")
     ax = fig.subplots()
     extent = (-0.5 / fps, (frames - 0.5) / fps, r0 + rows - 0.5, r0 - 0.5)
-    im = ax.imshow(streak, aspect="auto", extent=extent, cmap="magma", interpolation="nearest")
+    limits = value_limits(streak)
+    lo, hi, constant = limits if limits is not None else (None, None, None)
+    im = ax.imshow(streak, aspect="auto", extent=extent, cmap="magma", interpolation="nearest",
+                   vmin=lo, vmax=hi)  # fmt: skip
     ax.set_xlabel("time of the frame (s)")
     ax.set_ylabel("sensor row")
     ax.set_title(f"{name}: row means over frames (bands move with the beat)", fontsize=10)
-    fig.colorbar(im, ax=ax, label=unit)
+    label = unit if constant is None else f"{unit}: constant, value {constant:.6g}"
+    bar = fig.colorbar(im, ax=ax, label=label)
+    bar.ax.ticklabel_format(axis="y", useOffset=False)
     return fig
 
 
@@ -129,6 +186,7 @@ def profile_figure(
         )
     ax.set_xlabel("sensor row")
     ax.set_ylabel(unit)
+    _limit_y(ax, profile)
     ax.grid(alpha=0.3)
     return fig
 

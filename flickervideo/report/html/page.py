@@ -71,7 +71,12 @@ def table(
     caption: str | None = None,
     table_id: str | None = None,
 ) -> str:
-    """A data table; cells that are not :class:`Cell` go through :func:`cell`."""
+    """A data table; cells that are not :class:`Cell` go through :func:`cell`.
+
+    The table scrolls in its own box when it is wider than the page (or taller than most of the
+    window: the box's scroll bar stays in view), its first column and header fixed; the
+    caption goes below the box, as wide as the page, so that no part of it is cut off.
+    """
     head = "".join(
         f'<th scope="col"{" class=text" if i == 0 else ""}>{esc(h)}</th>'
         for i, h in enumerate(headers)
@@ -85,12 +90,12 @@ def table(
             attrs += f' data-v="{esc(c.sort)}"' if c.sort else ""
             tds.append(f"<td{attrs}>{esc(c.text)}</td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
-    cap = f"<caption class=hint>{esc(caption)}</caption>" if caption else ""
     ident = f' id="{esc(table_id)}"' if table_id else ""
     sort = " data-sortable" if sortable else ""
+    cap = f'<p class="hint caption">{esc(caption)}</p>' if caption else ""
     return (
-        f'<div class="scroll"><table class="data"{ident}{sort}>{cap}<thead><tr>{head}</tr>'
-        f"</thead><tbody>{''.join(body)}</tbody></table></div>"
+        f'<div class="table"><div class="scroll"><table class="data"{ident}{sort}><thead><tr>'
+        f"{head}</tr></thead><tbody>{''.join(body)}</tbody></table></div>{cap}</div>"
     )
 
 

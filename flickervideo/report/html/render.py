@@ -16,44 +16,73 @@ import numpy as np
 
 from ...io.frames import open_frames
 from . import figures as fig
-from .banding import band_rows, light_boxes, streaks
-from .page import Page, cell, esc, facts, figure, notes, table
+from .banding import banding_data, banding_section
+from .page import Page, cell, facts, figure, notes, table
 from .sources import measure_folder, player, read_json, read_series, rebuild_scene, relative_url
 
-__all__ = ["render_page"]
+__all__ = ["Phase", "render_page"]
 
-#: The most lights shown in the banding view (the most banded first).
-MAX_BANDING = 12
+#: How a page reports its work: ``phase(label, total, unit)`` starts a phase of ``total`` items
+#: (``unit`` names one) and returns the callable that records one item done.
+Phase = Callable[[str, int, str], Callable[[], None]]
+#: Draws a figure as a ``data:`` URI and records it done.
+_Draw = Callable[[Any], str]
 
 
-def render_page(folder: Path, out: Path, *, progress: Callable[[], None] | None = None) -> str:
-    """The HTML page of the render in ``folder``, to be written at ``out``."""
+def _quiet(label: str, total: int, unit: str) -> Callable[[], None]:
+    return lambda: None
+
+
+def render_page(folder: Path, out: Path, *, progress: Phase | None = None) -> str:
+    """The HTML page of the render in ``folder``, to be written at ``out``.
+
+    ``progress`` hears of each pass in turn, with its own count: ``measuring frames`` (every
+    frame, once), ``banding images`` (every frame again, for the streak images), ``exposure
+    frames`` (a physical render: the frames up to the one its exposures are shown of) and
+    ``figures`` (every figure of the page).
+    """
+    phase = progress or _quiet
     run = read_json(folder / "run.json")
     rois_json = read_json(folder / "rois.json")
     truth = read_series(folder / "groundtruth.csv")
     said: list[str] = list(run.get("notes") or [])
     scene, why = rebuild_scene(run, folder)
     said += [why] if why else []
-    result, why = measure_folder(folder, progress=progress)
+    n_frames = open_frames(folder).n_frames
+    result, why = measure_folder(folder, progress=phase("measuring frames", n_frames, "frame"))
     said += [why] if why else []
     if result is not None:
         said += [f"measured: {n}" for n in result.notes]
     cam = run.get("scene", {}).get("camera", {})
     timing = run.get("timing", {})
     physical = any(k.endswith(".e0") for k in truth)
+    banding = None if scene is None else banding_data(folder, scene, run, phase=phase)
+    shown = _exposure_frame(folder, result, phase) if physical else None
+    n_figures = (
+        1
+        + (1 + bool(shown and shown[1]) if physical else 0)
+        + (1 + 2 * len(banding.order) if banding is not None else 0)
+    )
+    tick = phase("figures", n_figures, "figure")
+
+    def draw(figure: Any) -> str:
+        uri = fig.png(figure)
+        tick()
+        return uri
+
     page = Page(
         f"Render: {run.get('scene', {}).get('name', folder.name)}",
         f"{folder}: what the camera recorded, its exact truth and what measure reads back",
     )
     page.add("overview", "Overview", _overview(run, cam, timing) + notes(said))
     page.add("video", "Video and ROIs", _video(folder, out, run, rois_json, cam, timing))
-    page.add("rois", "ROIs: exact and measured", _roi_table(run, result))
-    page.add("series", "Series", _series(run, truth, result, timing, physical))
+    page.add("rois", "ROIs: exact and measured", _roi_table(run, result, physical))
+    page.add("series", "Series", _series(run, truth, result, timing, physical, draw))
     if physical:
-        page.add("exposures", "Exposures", _exposures(folder, run, truth, result))
-    if scene is not None:
-        page.add("timing", "Timing", _timing(scene))
-        page.add("banding", "Banding", _banding(folder, scene, run, progress))
+        page.add("exposures", "Exposures", _exposures(run, truth, shown, draw))
+    if scene is not None and banding is not None:
+        page.add("timing", "Timing", _timing(scene, draw))
+        page.add("banding", "Banding", banding_section(banding, run, draw=draw))
     return page.html(
         footer=f"flickervideo {run.get('software', {}).get('flickervideo', '')}; "
         f"rendered {run.get('created_utc', '')}"
@@ -133,7 +162,7 @@ def _measured(result: Any) -> dict[str, dict[str, Any]]:
     return {} if result is None else {e["name"]: e for e in result.rois}
 
 
-def _roi_table(run: dict[str, Any], result: Any) -> str:
+def _roi_table(run: dict[str, Any], result: Any, physical: bool) -> str:
     gt = run.get("ground_truth", {}).get("rois", [])
     got = _measured(result)
     rows = []
@@ -162,31 +191,55 @@ def _roi_table(run: dict[str, Any], result: Any) -> str:
             f"frames; X_ref,off: {result.source['x_ref_off'] or 'none (no FDI)'}; X_ref,on: "
             f"{result.source['x_ref_on']}"
         )
+    exact, measured, signals = _signals(result, physical)
     head = [
         "ROI",
         "light",
         "f (Hz)",
         "apparent (Hz)",
-        "FMI exact",
-        "FMI measured",
-        "FDI exact",
-        "FDI measured",
-        "MMP exact",
-        "MMP measured",
+        f"FMI exact{exact}",
+        f"FMI measured{measured}",
+        f"FDI exact{exact}",
+        f"FDI measured{measured}",
+        f"MMP exact{exact}",
+        f"MMP measured{measured}",
         "X_ref,on of the truth",
         "saturated",
     ]
     return table(
-        head,
-        rows,
-        caption="Click a header to sort. Exact: the light model's series "
-        "(run.json); measured: measure on the written frames. " + refs,
-        table_id="roi-table",
+        head, rows, caption=f"Click a header to sort. {signals} {refs}", table_id="roi-table"
     )
 
 
+def _signals(result: Any, physical: bool) -> tuple[str, str, str]:
+    """What the exact and the measured columns are taken on: header suffixes and a sentence.
+
+    In a physical render they are different signals: the light as the longest exposure
+    collects it (the exact photo-electrons, before any saturation) against the camera's
+    merged output, where saturation and the HDR merge act.
+    """
+    if not physical:
+        said = (
+            "Exact: the light model's series (run.json); measured: measure on the written frames."
+        )
+        return "", "", said
+    channel = "output" if result is None else str(result.source["channel"])
+    said = (
+        "Exact (light): the light's series as exposure 0 collects it, its exact photo-electrons "
+        f"before saturation (run.json); measured (camera {channel}): measure on the written "
+        "frames, the camera's merged output with saturation and the HDR merge in it. They are "
+        "different signals: they part where an exposure saturates."
+    )
+    return " (light)", f" (camera {channel})", said
+
+
 def _series(
-    run: dict[str, Any], truth: dict[str, Any], result: Any, timing: dict[str, Any], physical: bool
+    run: dict[str, Any],
+    truth: dict[str, Any],
+    result: Any,
+    timing: dict[str, Any],
+    physical: bool,
+    draw: _Draw,
 ) -> str:
     names = [r["name"] for r in run.get("ground_truth", {}).get("rois", [])]
     fps = float(timing.get("fps") or 30.0)
@@ -211,7 +264,7 @@ def _series(
         start_frame=start,
     )
     return figure(
-        fig.png(grid),
+        draw(grid),
         "Each ROI's exact series (solid) and the measured one (dashed); "
         "grey: frames before the measured stretch.",
     )
@@ -224,7 +277,32 @@ def _relative(v: Any) -> Any:
     return v / m if m else v
 
 
-def _exposures(folder: Path, run: dict[str, Any], truth: dict[str, Any], result: Any) -> str:
+#: A physical render's frame shown by exposure: its index and (channel, image, saturation DN).
+_Shown = tuple[int, list[tuple[str, Any, float | None]]]
+
+
+def _exposure_frame(folder: Path, result: Any, phase: Phase) -> _Shown:
+    """The frame where the first ROI's measured signal departs most from its median, by layer.
+
+    Frames are read in order up to it (a video is not seeked), each counted done.
+    """
+    src = open_frames(folder)
+    k = _worst_frame(result, src.n_frames)
+    channels = [c for c in src.channels if c.startswith("raw.e")] + ["hdr"]
+    done = phase("exposure frames", k + 1, "frame")
+    extra: dict[str, Any] = {}
+    for i, (_, layers) in enumerate(src.iter_channels(tuple(channels))):
+        done()
+        if i == k:
+            extra = layers
+            break
+    sat = src.attributes
+    return k, [(c, extra[c], _saturation(sat, c)) for c in channels if c in extra]
+
+
+def _exposures(
+    run: dict[str, Any], truth: dict[str, Any], shown: _Shown | None, draw: _Draw
+) -> str:
     names = [r["name"] for r in run.get("ground_truth", {}).get("rois", [])]
     gt = {r["name"]: r for r in run.get("ground_truth", {}).get("rois", [])}
     series = {}
@@ -242,30 +320,18 @@ def _exposures(folder: Path, run: dict[str, Any], truth: dict[str, Any], result:
         unit="electrons / full well",
     )
     body = figure(
-        fig.png(grid),
+        draw(grid),
         "Each exposure's exact photo-electrons over its full well: "
         "above 1 it saturates and the merge must take the next exposure.",
     )
-    src = open_frames(folder)
-    k = _worst_frame(result, src.n_frames)
-    channels = [c for c in src.channels if c.startswith("raw.e")] + ["hdr"]
-    _, extra = next(_nth(src.iter_channels(tuple(channels)), k))
-    sat = src.attributes
-    images = [(c, extra[c], _saturation(sat, c)) for c in channels if c in extra]
-    if images:
+    if shown is not None and shown[1]:
+        k, images = shown
         body += figure(
-            fig.png(fig.exposure_panels(images, frame=k)),
+            draw(fig.exposure_panels(images, frame=k)),
             f"Frame {k} (where the first ROI's measured signal departs most from its "
             "median): each raw exposure over its saturation, and the merged signal.",
         )
     return body
-
-
-def _nth(it: Any, k: int) -> Any:
-    for i, item in enumerate(it):
-        if i == k:
-            yield item
-            return
 
 
 def _saturation(attrs: dict[str, Any], channel: str) -> float | None:
@@ -282,66 +348,11 @@ def _worst_frame(result: Any, n: int) -> int:
     return int(np.nanargmax(np.abs(x - np.nanmedian(x)))) if np.isfinite(x).any() else 0
 
 
-def _timing(scene: Any) -> str:
+def _timing(scene: Any, draw: _Draw) -> str:
     from ..diagram import timing_diagram
 
     return figure(
-        fig.png(timing_diagram(scene)),
-        "The exposure windows of sample rows against "
-        "the lights' waveforms (the scene's timing diagram).",
+        draw(timing_diagram(scene)),
+        "The exposure windows of sample rows against the lights' waveforms, each light's "
+        "first and last rows shaded (the scene's timing diagram, flickervideo plot).",
     )
-
-
-def _banding(
-    folder: Path, scene: Any, run: dict[str, Any], progress: Callable[[], None] | None
-) -> str:
-    from ...render.plan import plan_render
-
-    plan = plan_render(scene)
-    boxes = light_boxes(plan)
-    if not boxes:
-        return notes(["no light to show: the scene has no light patch and a steady background"])
-    src = open_frames(folder)
-    data = streaks(src, boxes, progress=progress)
-    line_s = float(run["timing"]["line_time_us"]) * 1e-6
-    freq = {
-        r.get("light"): r.get("fundamental_hz") for r in run.get("ground_truth", {}).get("rois", [])
-    }
-    lights = dict(zip(plan.names, plan.sources, strict=True))
-
-    # each row over its own mean in time: the scene's texture divides out, the bands remain
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rel = {k: s / np.nanmean(s, axis=1, keepdims=True) for k, s in data.items()}
-    order = sorted(rel, key=lambda k: -float(np.nanmean(np.nanstd(rel[k], axis=0))))
-    order = order[:MAX_BANDING]
-    options = "".join(f'<option value="{i}">{esc(n)}</option>' for i, n in enumerate(order))
-    body = [f'<p><label>Light: <select data-choose="banding">{options}</select></label></p>']
-    unit = "row / its mean over frames"
-    fps = float(run["timing"]["fps"])
-    for i, name in enumerate(order):
-        s = rel[name]
-        f0 = freq.get(name) or getattr(lights.get(name), "fundamental_hz", None)
-        period = band_rows(f0, line_s)
-        k = int(np.nanargmax(np.nanstd(s, axis=0))) if s.size else 0
-        r0 = boxes[name][0]
-        streak = fig.png(fig.streak_figure(s, r0=r0, fps=fps, name=name, unit=unit))
-        prof = fig.png(
-            fig.profile_figure(s[:, k], r0=r0, frame=k, band_rows=period, name=name, unit=unit)
-        )
-        body.append(
-            f'<div class="choice grid2" data-choice="banding" data-value="{i}">'
-            + figure(
-                streak,
-                f"{name}: the streak image (each row's mean over the light's "
-                "columns, one column per frame)",
-            )
-            + figure(
-                prof,
-                f"{name}: frame {k}, its rows; the band period is "
-                f"1 / (f x line time) = {period:.1f} rows"
-                if period
-                else f"{name}: frame {k}, its rows",
-            )
-            + "</div>"
-        )
-    return "".join(body)
