@@ -346,12 +346,14 @@ def test_plot_of_an_hdr_scene_draws_every_exposure():
             want = [(t, 11.0), (t + 11, 0.6875), (t + 11.6875, 0.04296875)]
             got = sorted((b[0], b[1]) for b in bars if b[2] == r and abs(b[0] - t) < 12)
             np.testing.assert_allclose(np.array(got), np.array(want), rtol=0, atol=1e-9)
-    legend = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert legend == ["e0: 11 ms", "e1: 0.6875 ms", "e2: 0.04297 ms"]
+    (legend,) = fig.legends  # one, for every panel (test_diagram checks its colours)
+    assert [t.get_text() for t in legend.get_texts()][:3] == [
+        "e0: 11 ms",
+        "e1: 0.6875 ms",
+        "e2: 0.04297 ms",
+    ]
     colours = {tuple(p.get_facecolor()[:3]) for p in ax.patches}
     assert len(colours) == 3
-    lamp = [t.get_text() for t in fig.get_axes()[0].get_legend().get_texts()]
-    assert lamp == legend
     assert "exposures 11, 0.6875, 0.04297 ms (sequential)" in ax.get_title(loc="left")
 
 
