@@ -287,6 +287,32 @@ def test_a_series_axis_shows_at_most_8_digits(magnitude, rel):
     assert lo <= x.min() and x.max() <= hi  # the data inside the axis
 
 
+def test_an_exact_constant_and_its_float32_reading_are_one_constant():
+    """0.04 exact (with rounding noise) beside float32(0.04) = 0.039999999105930328."""
+    exact = 0.04 + 1e-17 * np.sin(np.arange(30.0))
+    read = np.full(30, np.float32(0.04), dtype=np.float64)
+    assert 0 < abs(read[0] - 0.04) < 1e-7 * 0.04  # two constants, not one
+    lo, hi, label = figures.value_limits(exact, read)
+    assert (lo, hi) == pytest.approx((0.038, 0.042), rel=1e-6)
+    assert label == "constant, value 0.04"
+    assert figures.value_limits(np.full(4, 2.0), np.full(4, 2.5))[2] == "constant, values 2, 2.5"
+    assert figures.value_limits(exact, read * (1 + 1e-3 * np.sin(np.arange(30.0))))[2] is None
+    assert figures.value_limits(np.full(3, 0.0)) == (-1.0, 1.0, "constant, value 0")
+    assert figures.value_limits(None, np.array([np.nan])) is None
+
+
+def test_the_steady_lamps_of_the_traffic_light_are_drawn_constant(drawn):
+    """amber and green are constant lamps: exact and measured (float32 frames) both flat."""
+    grid = drawn["traffic_light"]["figures"][0]
+    panels = {ax.get_title(): ax for ax in grid.get_axes()}
+    for name in ("amber", "green"):
+        (label,) = [t.get_text() for t in panels[name].texts]
+        assert label.startswith("constant, value "), label
+        value = float(label.removeprefix("constant, value "))
+        assert panels[name].get_ylim() == pytest.approx((0.95 * value, 1.05 * value), rel=1e-6)
+    assert not panels["red"].texts  # it flickers
+
+
 def test_each_pass_of_the_page_has_its_own_count(drawn):
     for name, page in drawn.items():
         frames = open_frames(page["folder"]).n_frames

@@ -5,8 +5,8 @@ Exports :func:`png`, :func:`series_grid`, :func:`streak_figure`, :func:`profile_
 background (they sit on a white card in dark mode too), labelled axes with units, and small
 multiples rather than a dozen colours in one plot.
 
-An axis never magnifies rounding (:func:`value_limits`): values whose range is below
-:data:`CONSTANT_REL` of their magnitude are drawn as the constant they are, mid-axis, with a
+An axis never magnifies rounding (:func:`value_limits`): series whose range is below
+:data:`CONSTANT_REL` of their magnitude are drawn as the constants they are, mid-axis, with a
 label giving the value (a constant lamp's exact series varies by 1e-13 of itself from the
 floating-point arithmetic of its integrals), and no axis spans less than :data:`MIN_SPAN_REL` of
 its values' magnitude, so that no tick label needs more than 8 significant digits.
@@ -47,42 +47,46 @@ CONSTANT_REL = 1e-9
 MIN_SPAN_REL = 1e-5
 
 
-def value_limits(*values: npt.ArrayLike | None) -> tuple[float, float, float | None] | None:
-    """Axis limits for ``values`` (arrays, None skipped): (low, high, the constant or None).
+def value_limits(*series: npt.ArrayLike | None) -> tuple[float, float, str | None] | None:
+    """Axis limits for the ``series`` of one axis (None skipped): (low, high, label or None).
 
-    None when no value is finite (matplotlib's own limits then). Values whose range is at most
-    :data:`CONSTANT_REL` of their magnitude give their mean as the constant, with limits 5 % of
-    it either side (+-1 about 0); others their range widened to at least :data:`MIN_SPAN_REL`
-    of their magnitude, plus matplotlib's usual 5 % margins.
+    None when no value is finite (matplotlib's own limits then). When every series is constant
+    (its range at most :data:`CONSTANT_REL` of its magnitude; an exact series and the same
+    constant read back from float32 frames differ by 2e-8 of it, and are both constant) the
+    limits are 5 % of their mean either side (+-1 about 0, and wider to hold them all) and the
+    label gives the value, ``constant, value 0.04`` (each distinct one, to 6 digits). Otherwise
+    the values' range, widened to at least :data:`MIN_SPAN_REL` of their magnitude, plus
+    matplotlib's usual 5 % margins, and no label.
     """
-    arrays = [np.asarray(v, dtype=np.float64).ravel() for v in values if v is not None]
-    v = np.concatenate(arrays) if arrays else np.empty(0)
-    v = v[np.isfinite(v)]
-    if not v.size:
+    arrays = [np.asarray(v, dtype=np.float64).ravel() for v in series if v is not None]
+    arrays = [a[np.isfinite(a)] for a in arrays]
+    arrays = [a for a in arrays if a.size]
+    if not arrays:
         return None
+    v = np.concatenate(arrays)
     lo, hi = float(v.min()), float(v.max())
     magnitude = max(abs(lo), abs(hi))
-    if hi - lo <= CONSTANT_REL * magnitude:
+    if all(np.ptp(a) <= CONSTANT_REL * float(np.abs(a).max()) for a in arrays):
         value = float(v.mean())
         half = 0.05 * abs(value) or 1.0
-        return value - half, value + half, value
+        shown = list(dict.fromkeys(f"{float(a.mean()):.6g}" for a in arrays))
+        label = f"constant, value{'s' if len(shown) > 1 else ''} {', '.join(shown)}"
+        return min(lo, value - half), max(hi, value + half), label
     mid, half = 0.5 * (lo + hi), 0.5 * max(hi - lo, MIN_SPAN_REL * magnitude)
     return mid - 1.1 * half, mid + 1.1 * half, None
 
 
-def _limit_y(ax: Any, *values: npt.ArrayLike | None) -> float | None:
-    """Set the y limits of ``ax`` for ``values``; label a constant. Returns the constant."""
-    limits = value_limits(*values)
+def _limit_y(ax: Any, *series: npt.ArrayLike | None) -> None:
+    """Set the y limits of ``ax`` for its ``series`` (:func:`value_limits`); label a constant."""
+    limits = value_limits(*series)
     if limits is None:
-        return None
-    lo, hi, constant = limits
+        return
+    lo, hi, label = limits
     ax.set_ylim(lo, hi)
     ax.ticklabel_format(axis="y", useOffset=False)
-    if constant is not None:
-        ax.text(0.98, 0.94, f"constant, value {constant:.6g}", transform=ax.transAxes,
-                ha="right", va="top", fontsize=7,
+    if label is not None:
+        ax.text(0.98, 0.94, label, transform=ax.transAxes, ha="right", va="top", fontsize=7,
                 bbox={"facecolor": "white", "edgecolor": "0.7", "pad": 1.5})  # fmt: skip
-    return constant
 
 
 def png(fig: Any, *, dpi: int = 100) -> str:
@@ -144,13 +148,13 @@ def streak_figure(streak: FloatArray, *, r0: int, fps: float, name: str, unit: s
     ax = fig.subplots()
     extent = (-0.5 / fps, (frames - 0.5) / fps, r0 + rows - 0.5, r0 - 0.5)
     limits = value_limits(streak)
-    lo, hi, constant = limits if limits is not None else (None, None, None)
+    lo, hi, said = limits if limits is not None else (None, None, None)
     im = ax.imshow(streak, aspect="auto", extent=extent, cmap="magma", interpolation="nearest",
                    vmin=lo, vmax=hi)  # fmt: skip
     ax.set_xlabel("time of the frame (s)")
     ax.set_ylabel("sensor row")
     ax.set_title(f"{name}: row means over frames (bands move with the beat)", fontsize=10)
-    label = unit if constant is None else f"{unit}: constant, value {constant:.6g}"
+    label = unit if said is None else f"{unit}: {said}"
     bar = fig.colorbar(im, ax=ax, label=label)
     bar.ax.ticklabel_format(axis="y", useOffset=False)
     return fig
