@@ -39,9 +39,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--rois",
         default=None,
         metavar="ROIS.json",
-        help="ROI file (default: INPUT/rois.json of a render folder)",
+        help="ROI file (default: the rois.json of a render folder, or beside a render's video)",
     )
-    add_output(p, None, "outputs/measure/<input name>")
+    add_output(
+        p,
+        None,
+        "outputs/measure/<name>: a folder's name, or a file's folder and stem, "
+        "outputs/traffic_light/video.mp4 -> traffic_light_video",
+    )
     p.add_argument(
         "--channel",
         default=None,
@@ -106,8 +111,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Measure; print the table (or JSON) and the folder written."""
+    from ..io.outdir import check_target
     from ..io.rois import ROI_DEFAULT_KEYS, read_roi_notes
     from ..measure import measure, open_measurement, write_measure_report
+    from ..measure.report import default_output, measurement_of
 
     # the options that override what the ROI file (a render's) says, and the saturation level
     overrides = {
@@ -120,19 +127,19 @@ def run(args: argparse.Namespace) -> int:
         linearize=args.linearize,
         overrides=overrides,
     )
-    name = Path(args.input.rstrip("/")).name or "input"
-    for ch in "*?[":
-        name = name.replace(ch, "_")
-    out = Path(args.output) if args.output else Path("outputs") / "measure" / name
+    out = Path(args.output) if args.output else default_output(args.input)
+    # refused before the frames are read: a folder of another kind, or another input's
+    check_target(out, kind=measurement_of(src.path), overwrite=args.overwrite, inputs=[src.path])
     quiet = args.quiet or args.json
     with Progress(
-        src.n_frames or 0, label=f"measure {name}", unit="frame", enabled=not quiet
+        src.n_frames or 0, label=f"measure {out.name}", unit="frame", enabled=not quiet
     ) as bar:
         result = measure(src, rois, opts, progress=bar.update, metrics=args.metric)
     if result.source.get("truncated"):
         print(f"flickervideo: warning: {result.source['truncated']['note']}", file=sys.stderr)
     # what the render said about its measurement settings (a shortened render) comes first
-    said = read_roi_notes(_rois_path(args))
+    rois_file = _rois_path(args)
+    said = read_roi_notes(rois_file) if rois_file is not None else []
     if said:
         result = dataclasses.replace(result, notes=[f"render: {n}" for n in said] + result.notes)
     write_measure_report(result, src, out, overwrite=args.overwrite, command=args.command_line)
@@ -144,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps({"rois": result.rois, "references": references, "notes": result.notes},
                          indent=2))  # fmt: skip
         return 0
-    _print_table(result.rois)
+    _print_table(result.rois, result.source.get("extra_metrics") or [])
     _print_references(result.source)
     for note in result.notes:
         print(f"note: {note}")
@@ -152,9 +159,11 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _rois_path(args: argparse.Namespace) -> Path:
-    """The ROI file measured: ``--rois``, or the render folder's ``rois.json``."""
-    return Path(args.rois) if args.rois else Path(args.input) / "rois.json"
+def _rois_path(args: argparse.Namespace) -> Path | None:
+    """The ROI file measured: ``--rois``, or the render's ``rois.json`` (of its folder or video)."""
+    from ..measure.options import rois_beside
+
+    return Path(args.rois) if args.rois else rois_beside(args.input)
 
 
 def _print_references(source: dict[str, Any]) -> None:
@@ -164,14 +173,21 @@ def _print_references(source: dict[str, Any]) -> None:
     print(f"MMP: X_ref,on = {source['x_ref_on']}")
 
 
-def _print_table(rois: list[dict[str, object]]) -> None:
-    def f(v: object) -> str:
-        return "-" if v is None else f"{v:.3f}" if isinstance(v, float) else str(v)
+def _print_table(rois: list[dict[str, object]], extra: list[str]) -> None:
+    """FMI, FDI, MMP and every output of the ``--metric`` plug-ins, per ROI; ``-``: none."""
+
+    def f(v: object, spec: str = ".3f") -> str:
+        if v is None:
+            return "-"
+        return format(v, spec) if isinstance(v, float) else str(v)
 
     width = max([len(str(r["name"])) for r in rois] + [4])
-    print(f"{'ROI':{width}s}  {'FMI':>6s} {'FDI':>6s} {'MMP':>6s}  saturated")
+    cols = [(k, max(len(k), 6)) for k in extra]  # a plug-in's values, 4 significant digits
+    head = "".join(f" {k:>{w}s}" for k, w in cols)
+    print(f"{'ROI':{width}s}  {'FMI':>6s} {'FDI':>6s} {'MMP':>6s}{head}  saturated")
     for r in rois:
+        more = "".join(f" {f(r.get(k), '.4g'):>{w}s}" for k, w in cols)
         print(
-            f"{r['name']!s:{width}s}  {f(r['fmi']):>6s} {f(r['fdi']):>6s} {f(r['mmp']):>6s}  "
-            f"{f(r['saturated'])}"
+            f"{r['name']!s:{width}s}  {f(r['fmi']):>6s} {f(r['fdi']):>6s} {f(r['mmp']):>6s}"
+            f"{more}  {f(r['saturated'])}"
         )

@@ -28,7 +28,8 @@ The curves are colour-science's: ``colour.models.eotf_sRGB`` (IEC 61966-2-1's de
 ``colour.gamma_function``, evaluated once per code value into a table (colour is imported only
 when a curve is applied: it takes seconds).
 
-A render's own video has one more thing to say: the display mapping of an au render puts the
+A render's own video has one more thing to say (:func:`render_record`, its entry in the
+``run.json`` beside it): the display mapping of an au render puts the
 largest signal its scene can reach at the code maximum (``output.display.white: auto``), so a
 pixel at code 255 there is that signal, not a clipped one (:attr:`MeasuredSource.clip_free`).
 
@@ -61,6 +62,7 @@ __all__ = [
     "MeasuredSource",
     "decoding_table",
     "parse_linearize",
+    "render_record",
 ]
 
 #: What ``--linearize`` accepts (G: a display gamma > 0).
@@ -136,7 +138,7 @@ def decoding_table(curve: Curve, *, top: int) -> npt.NDArray[np.float64]:
     return table
 
 
-def _render_record(path: Path) -> dict[str, Any] | None:
+def render_record(path: Path) -> dict[str, Any] | None:
     """What the ``run.json`` beside a video says about it (its ``outputs`` entry), if anything.
 
     A render folder's videos sit beside its record; a copy elsewhere, or a record that cannot
@@ -275,7 +277,7 @@ class MeasuredSource(FrameSource):
         self.inner = inner
         self.linearize = linearize
         choice = parse_linearize(linearize)
-        record = _render_record(Path(inner.path)) if inner.kind == "video" else None
+        record = render_record(Path(inner.path)) if inner.kind == "video" else None
         self._table: npt.NDArray[np.float64] | None = None
         self.clip_free: str | None = None
         self.curve: Curve | None = None

@@ -1,7 +1,8 @@
 """How to measure: the options of ``measure``, and the ROIs and defaults an input brings.
 
-Exports :class:`MeasureOptions` and :func:`open_measurement`. A render folder brings its own
-``rois.json``, which carries its scene's measurement defaults; explicit options override them.
+Exports :class:`MeasureOptions`, :func:`open_measurement` and :func:`rois_beside`. A render
+folder brings its own ``rois.json``, which carries its scene's measurement defaults, and so does
+a video a render wrote, by the ``rois.json`` beside it; explicit options override them.
 """
 
 from __future__ import annotations
@@ -16,9 +17,9 @@ from ..errors import InputError, ParameterError
 from ..io.frames import open_frames
 from ..io.rois import read_rois
 from ..metrics.roi import ROI, check_rois
-from .encoding import DEFAULT_LINEARIZE, MeasuredSource
+from .encoding import DEFAULT_LINEARIZE, MeasuredSource, render_record
 
-__all__ = ["MeasureOptions", "check_frames", "open_measurement"]
+__all__ = ["MeasureOptions", "check_frames", "open_measurement", "rois_beside"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -84,6 +85,22 @@ class MeasureOptions:
             object.__setattr__(self, "saturation_level", lv)
 
 
+def rois_beside(input_path: str | os.PathLike[str]) -> Path | None:
+    """The ROI file an input brings, or None.
+
+    A render folder's ``rois.json``; for a video, the ``rois.json`` beside it when the
+    ``run.json`` there is the record of the render that wrote that video (its ``outputs``
+    name it): a render's own MP4 or MKV measures as its folder does.
+    """
+    p = Path(input_path)
+    beside = (p if p.is_dir() else p.parent) / "rois.json"
+    if not beside.is_file():
+        return None
+    if p.is_dir() or (p.is_file() and render_record(p) is not None):
+        return beside
+    return None
+
+
 def open_measurement(
     input_path: str | os.PathLike[str],
     *,
@@ -94,21 +111,25 @@ def open_measurement(
 ) -> tuple[MeasuredSource, tuple[ROI, ...], MeasureOptions]:
     """Open the input, find its ROIs and merge the ROI file's defaults with ``overrides``.
 
-    A render folder brings its own ``rois.json`` (with its scene's measurement defaults); any
-    other input needs ``rois_path``. Keys of ``overrides`` that are None are ignored.
+    A render folder brings its own ``rois.json`` (with its scene's measurement defaults), and a
+    video of a render the one beside it (:func:`rois_beside`; a note in ``src.notes`` says
+    so); any other input needs ``rois_path``. Keys of ``overrides`` that are None are ignored.
     ``linearize`` (``"auto"``, ``"srgb"``, ``"bt709"``, ``"gamma:G"``, ``"none"``) says how
     the input's codes are decoded to linear light (:mod:`~flickervideo.measure.encoding`).
     """
     src = MeasuredSource(open_frames(input_path, channel=channel), linearize=linearize)
     p = Path(input_path)
     if rois_path is None:
-        if p.is_dir() and (p / "rois.json").is_file():
-            rois_path = p / "rois.json"
-        else:
+        rois_path = rois_beside(p)
+        if rois_path is None:
             raise InputError(
                 f"{p}: no ROI file: pass --rois ROIS.json (a JSON list of "
                 "{name, x, y, width, height})"
             )
+        if not p.is_dir():
+            src.notes.insert(0, f"ROIs from {rois_path}, the ROI file of the render that wrote "
+                             f"{p.name}, with its measurement settings (--rois ROIS.json "
+                             "measures others)")  # fmt: skip
     rois, defaults = read_rois(rois_path)
     check_rois(rois, height=src.height, width=src.width, source=str(rois_path))
     merged = dict(defaults)

@@ -9,11 +9,14 @@ figures are built without pyplot's global state.
   reference stretches shaded and the start of the measured frames marked in every panel. One
   series per panel needs no colour key, so no colour repeats however many ROIs there are.
 - ``metrics.png``: one panel per metric side by side (FMI, FDI, MMP; FDI only when it was
-  computed), horizontal bars over a shared list of ROI names, so names stay horizontal and no
-  legend lies over the bars. The axes show [0, 1], the metrics' range; a value outside it (FMI
+  computed; then every output of the ``--metric`` plug-ins), horizontal bars over a shared
+  list of ROI names, so names stay horizontal, and the key of the marks under the panels, where
+  it lies over no bar. The built-ins' axes show [0, 1], their range; a value outside it (FMI
   exceeds 1 when an ROI's mean goes below 0, on a linear layer with the black level removed)
-  is drawn to the edge with a triangle and its value; an undefined value (NaN) is written
-  ``n/a``.
+  is drawn to the edge with a triangle and its value. A plug-in's axis spans its values and 0.
+  A computed value too small for a visible bar (0 itself) is a thin mark with its value; a
+  missing one (not computed, or NaN) is a hatched band written ``n/a``: the two never look
+  alike.
 """
 
 from __future__ import annotations
@@ -23,8 +26,11 @@ import os
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from .overlay import rois_figure, rois_image
 
@@ -121,25 +127,71 @@ def _shown_name(path: str) -> str:
     return name.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
 
 
-def _bars(ax: Axes, values: list[float | None], title: str) -> None:
-    """One metric's horizontal bars, clipped to [0, 1] with a mark and the value where clipped."""
+def _span(v: npt.NDArray[np.float64]) -> tuple[float, float]:
+    """The axis range of a metric without a known range: its values' and 0, or [0, 1]."""
+    finite = v[np.isfinite(v)]
+    lo = min(0.0, float(finite.min())) if finite.size else 0.0
+    hi = max(0.0, float(finite.max())) if finite.size else 1.0
+    return (lo, hi) if hi > lo else (0.0, 1.0)
+
+
+def _bars(
+    ax: Axes, values: list[Any], title: str, *, span: tuple[float, float] | None = None
+) -> None:
+    """One metric's horizontal bars; a missing value hatched, a computed 0 marked with its value.
+
+    ``span`` None: the metric's range [0, 1], a value outside it drawn to the edge with a mark
+    and its value; else the axis range of a metric whose range is not known (its values').
+    A value whose bar would be too short to see (under 1 % of the axis, 0 itself) gets a thin
+    mark at its end and its value, so a computed 0 never looks like a missing one; a missing
+    value (None: not computed; NaN: undefined) is a hatched band written ``n/a``.
+    """
     y = np.arange(len(values))
-    v = np.array([np.nan if x is None else x for x in values], dtype=np.float64)
-    ax.barh(y, np.clip(np.nan_to_num(v, nan=0.0), 0.0, 1.0), height=0.7, color="C0")
+    v = np.array([np.nan if x is None else float(x) for x in values], dtype=np.float64)
+    lo, hi = (0.0, 1.0) if span is None else span
+    width = hi - lo
+    ax.barh(y, np.clip(np.nan_to_num(v, nan=0.0), lo, hi), height=0.7, color="C0")
     for i, x in enumerate(v):
         if np.isnan(x):
-            ax.text(0.02, i, "n/a", va="center", fontsize="x-small", color="0.4", gid="nan")
-        elif x > 1 or x < 0:
-            edge = 1.0 if x > 1 else 0.0
-            ax.plot(edge, i, marker=">" if x > 1 else "<", color="tab:red", ms=6, gid="clipped")
-            ax.text(edge + 0.03, i, f"{x:.3g}", va="center",
+            ax.barh(i, width, left=lo, height=0.7, fill=False, hatch="////", edgecolor="0.65",
+                    lw=0.0, gid="missing")  # fmt: skip
+            ax.text(lo + 0.02 * width, i, "n/a", va="center", fontsize="x-small", color="0.3",
+                    gid="nan", bbox={"fc": "white", "ec": "none", "pad": 0.5})  # fmt: skip
+        elif x > hi or x < lo:
+            edge = hi if x > hi else lo
+            ax.plot(edge, i, marker=">" if x > hi else "<", color="tab:red", ms=6, gid="clipped")
+            ax.text(edge + 0.03 * width, i, f"{x:.3g}", va="center",
                     fontsize="x-small", color="tab:red", gid="clipped")  # fmt: skip
-    ax.set_xlim(0.0, 1.18)  # room right of 1 for the marks of clipped values
-    ax.set_xticks([0.0, 0.25, 0.5, 0.75, 1.0])
-    ax.axvline(1.0, color="0.5", lw=0.6)
+        elif abs(x) < 0.01 * width:
+            ax.plot(x, i, marker="|", color="C0", ms=9, mew=1.5, gid="zero")
+            ax.text(x + 0.02 * width, i, f"{x:.3g}", va="center", fontsize="x-small",
+                    color="C0", gid="zero")  # fmt: skip
+    # room left of 0, so that the mark of a 0 stands clear of the frame, and right of the
+    # axis for the marks and values of clipped ones
+    ax.set_xlim(lo - 0.04 * width, hi + 0.18 * width)
+    if span is None:
+        ax.set_xticks([0.0, 0.25, 0.5, 0.75, 1.0])
+        ax.axvline(1.0, color="0.5", lw=0.6)
+    ax.axvline(0.0, color="0.5", lw=0.6)
     ax.set_title(title, fontsize="medium")
     ax.grid(alpha=0.3, axis="x")
     ax.tick_params(labelsize="x-small")
+
+
+def _key(fig: Figure, clipped: bool) -> None:
+    """The legend of the marks: what a hatched band, a thin mark and a triangle mean."""
+    small = "computed, too small for a bar (0 included): value written"
+    handles = [
+        Patch(facecolor="C0", label="computed value"),
+        Line2D([], [], color="C0", marker="|", ms=9, mew=1.5, ls="none", label=small),
+        Patch(fill=False, hatch="////", edgecolor="0.65", label="n/a: not computed or undefined"),
+    ]
+    if clipped:
+        edge = "outside [0, 1]: drawn to the edge, value written"
+        handles.append(Line2D([], [], color="tab:red", marker=">", ls="none", label=edge))
+    fig.legend(
+        handles=handles, loc="outside lower center", ncols=2, fontsize="x-small", frameon=False
+    )
 
 
 def metrics_figure(result: MeasureResult) -> Figure:
@@ -152,12 +204,23 @@ def metrics_figure(result: MeasureResult) -> Figure:
     shown = [(k, name) for k, name in _METRICS if any(r.get(k) is not None for r in rois)]
     if not shown:  # no ROI (cannot happen through measure); keep the figure valid
         shown = [("fmi", "FMI")]
+    extra = [str(k) for k in src.get("extra_metrics") or ()]  # --metric outputs: every one
     n = len(rois)
-    fig = Figure(figsize=(2.4 + 2.7 * len(shown), 1.6 + 0.2 * max(n, 4)), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(shown), sharey=True, squeeze=False)).ravel()
-    for ax, (key, name) in zip(axes, shown, strict=True):
-        _bars(ax, [r.get(key) for r in rois], name)
+    panels = len(shown) + len(extra)
+    fig = Figure(figsize=(2.4 + 2.7 * panels, 2.2 + 0.2 * max(n, 4)), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, panels, sharey=True, squeeze=False)).ravel()
+    clipped = False
+    for ax, (key, name) in zip(axes, shown, strict=False):
+        values = [r.get(key) for r in rois]
+        _bars(ax, values, name)
         ax.set_gid(key)
+        clipped |= any(v is not None and (v < 0 or v > 1) for v in values)  # NaN: neither
+    for ax, key in zip(axes[len(shown) :], extra, strict=True):
+        values = [r.get(key) for r in rois]
+        _bars(ax, values, key, span=_span(np.array([np.nan if v is None else float(v)
+                                                    for v in values])))  # fmt: skip
+        ax.set_gid(key)
+    _key(fig, clipped)
     axes[0].set_yticks(np.arange(n), [r["name"] for r in rois], fontsize="x-small")
     axes[0].set_ylim(n - 0.5, -0.5)  # the first ROI at the top
     off = src.get("x_ref_off")

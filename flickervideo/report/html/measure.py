@@ -13,7 +13,7 @@ from typing import Any
 from ...errors import FlickerVideoError
 from ...io.frames import open_frames
 from . import figures as fig
-from .page import Page, cell, facts, figure, notes, table
+from .page import Page, cell, facts, figure, notes, png_uri, table
 from .sources import player, read_json, read_series, relative_url
 
 __all__ = ["measure_page"]
@@ -42,6 +42,17 @@ def measure_page(folder: Path, out: Path) -> str:
     media, why = _media(rec, source, out)
     page.add("input", "Input and ROIs", media + (notes([why]) if why else ""))
     page.add("rois", "ROIs", _table(rec, truth))
+    if (folder / "metrics.png").is_file():
+        page.add(
+            "metrics",
+            "Metrics",
+            figure(
+                png_uri((folder / "metrics.png").read_bytes()),
+                "metrics.png: each metric per ROI (FDI only when computed, then the --metric "
+                "outputs); a thin mark with its value is a computed value too small for a bar "
+                "(0 included), a hatched n/a one not computed or undefined.",
+            ),
+        )
     names = [r["name"] for r in rec.get("rois", [])]
     fps = float(rec.get("fps") or 1.0)
     measured = {n: series[n] for n in names if n in series}
@@ -118,9 +129,20 @@ def _media(rec: dict[str, Any], source: Path, out: Path) -> tuple[str, str | Non
 
 
 def _table(rec: dict[str, Any], truth: dict[str, dict[str, Any]]) -> str:
+    """Every ROI's metrics, the ``--metric`` plug-ins' outputs included.
+
+    The render's exact value stands beside each, when the render computed it too.
+    """
+    extra = [str(k) for k in rec.get("extra_metrics") or ()]
+    exact = [k for k in extra if any(k in t for t in truth.values())]
     rows = []
     for r in rec.get("rois", []):
         t = truth.get(r["name"], {})
+        more: list[Any] = []
+        for k in extra:
+            more.append(r.get(k))
+            if k in exact:
+                more.append(cell(t.get(k), classes="truth"))
         rows.append(
             [
                 r["name"],
@@ -132,6 +154,7 @@ def _table(rec: dict[str, Any], truth: dict[str, dict[str, Any]]) -> str:
                 cell(t.get("fdi"), classes="truth"),
                 r.get("mmp"),
                 cell(t.get("mmp"), classes="truth"),
+                *more,
                 r.get("x_ref_off"),
                 r.get("x_ref_on"),
                 r.get("dominant_frequency_hz"),
@@ -148,6 +171,7 @@ def _table(rec: dict[str, Any], truth: dict[str, dict[str, Any]]) -> str:
         "FDI exact",
         "MMP",
         "MMP exact",
+        *(h for k in extra for h in ([k, f"{k} exact"] if k in exact else [k])),
         "X_ref,off",
         "X_ref,on",
         "dominant (Hz)",
@@ -156,5 +180,6 @@ def _table(rec: dict[str, Any], truth: dict[str, dict[str, Any]]) -> str:
     cap = (
         "Click a header to sort. 'exact' columns: the render's ground truth (run.json), "
         "when the input is a render folder."
+        + (f" {', '.join(extra)}: from --metric." if extra else "")
     )
     return table(head, rows, caption=cap, table_id="roi-table")
