@@ -74,7 +74,7 @@ def test_run_succeeds_quietly(cli_out):
     out, rc, stdout, stderr = cli_out
     assert rc == 0
     assert stderr == ""  # -q: no progress
-    assert stdout == f"wrote {out}/ (results.csv, summary.md, figures)\n"
+    assert stdout.startswith(f"wrote {out}/ (results.csv, summary.md, study.json, ")
     assert _leftovers(out.parent) == []
 
 

@@ -184,7 +184,7 @@ def test_with_frames_refuses_bad_counts(frames):
 def test_scenes_lists_every_shipped_scene_with_its_description():
     rc, stdout, err = run_cli(["scenes"])
     assert rc == 0 and err == ""
-    lines = stdout.splitlines()
+    lines = [line.split(None, 1)[1] for line in stdout.splitlines() if line.startswith("scene ")]
     names = [line.split()[0] for line in lines]
     assert names == [
         "banding_ac50", "headlamp_hdr", "lfm_split_pixel", "p2020_chart", "p2020_validation",

@@ -1,4 +1,6 @@
-"""``flickervideo plot SCENE [-o FILE|DIR]``: draw a scene's timing diagram.
+"""``flickervideo plot [SCENE] [-o FILE|DIR]``: draw a scene's timing diagram.
+
+Without SCENE it draws the default scene, the one ``render`` renders without one.
 
 The format is chosen by the file's extension (:data:`FORMATS`); ``-o`` naming a folder (an
 existing one, or a path ending in ``/``) writes ``<scene name>_timing.png`` into it. An existing
@@ -55,7 +57,12 @@ def rows(text: str) -> int | tuple[int, ...]:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
     p.add_argument(
-        "scene", metavar="SCENE", help="scene file, or a shipped scene's name (flickervideo scenes)"
+        "scene",
+        nargs="?",
+        default=None,
+        metavar="SCENE",
+        help="scene file, or a shipped scene's name (flickervideo scenes lists them; default: "
+        "p2020_chart, as render)",
     )
     p.add_argument(
         "-o",

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+from pathlib import Path
 from typing import Any
 
 from .._progress import Progress
@@ -55,8 +56,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="the seed paper's P2020 validation study (Table 2, Figs. 3-13)",
         description="Run the seed paper's validation study: PWM lights over a grid of "
         "frequencies, duty cycles and exposures; FMI, FDI and MMP (three references) per "
-        "configuration, for the finite video and phase-averaged. Writes results.csv, the "
-        "figures and summary.md.",
+        "configuration, for the finite video and phase-averaged. Writes results.csv, "
+        "summary.md, study.json and the paper's figures as PNG files, all in the one folder.",
     )
     add_output(s, "outputs/p2020", "outputs/p2020")
     for f in dataclasses.fields(P2020Config):
@@ -72,6 +73,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_overwrite(s, "a study")
     add_quiet(s, "no progress output")
     s.set_defaults(run=run)
+
+
+def _written(out: Path) -> str:
+    """What the study folder holds: the table, the summary, the record and the figures.
+
+    The figures are PNG files in the folder itself (there is no figures folder), named when
+    there are few, else counted between the first and the last.
+    """
+    figures = sorted(p.name for p in out.glob("*.png"))
+    if len(figures) > 3:
+        shown = f"{len(figures)} PNG figures {figures[0]} ... {figures[-1]}"
+    else:
+        shown = ", ".join(figures) or "no figures"
+    return f"results.csv, summary.md, study.json, {shown}"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -91,5 +106,5 @@ def run(args: argparse.Namespace) -> int:
     n_files = planned_files(study)
     with Progress(n_files, label="writing report", unit="file", enabled=not args.quiet) as bar:
         out = write_p2020_report(study, args.output, overwrite=args.overwrite, progress=bar.update)
-    print(f"wrote {out}/ (results.csv, summary.md, figures)")
+    print(f"wrote {out}/ ({_written(out)})")
     return 0

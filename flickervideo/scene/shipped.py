@@ -1,11 +1,13 @@
 """The scenes shipped inside the package (``flickervideo/scenes/*.yaml``), found by name.
 
-Exports :data:`SHIPPED`, :class:`ShippedScene`, :func:`shipped_scenes`, :func:`shipped_scene`
-and :func:`scene_path`. Every command that takes a scene file takes a shipped scene's name as
-well (``banding_ac50``, ``banding_ac50.yaml``, or ``scenes/banding_ac50.yaml``, the path inside a
-clone of the repository) when no file of that name exists, as ``sweep`` does for the shipped
-sweeps; a name that is neither is refused with the nearest shipped name. A scene's description
-is the first sentence of the comment its file opens with.
+Exports :data:`SHIPPED`, :class:`ShippedScene`, :func:`shipped_scenes`, :func:`shipped_files`,
+:func:`shipped_scene` and :func:`scene_path`. Every command that takes a scene file takes a
+shipped scene's name as well (``banding_ac50``, ``banding_ac50.yaml``, or
+``scenes/banding_ac50.yaml``, the path inside a clone of the repository) when no file of that
+name exists, as ``sweep`` does for the shipped sweeps; a name that is neither is refused with
+the nearest shipped name. A scene's description is the first sentence of the comment its file
+opens with, and so is a shipped sweep's or dataset's (:func:`shipped_files` reads any folder of
+them).
 """
 
 from __future__ import annotations
@@ -20,7 +22,14 @@ from pathlib import Path
 from .._checks import nearest
 from ..errors import InputError
 
-__all__ = ["SHIPPED", "ShippedScene", "scene_path", "shipped_scene", "shipped_scenes"]
+__all__ = [
+    "SHIPPED",
+    "ShippedScene",
+    "scene_path",
+    "shipped_files",
+    "shipped_scene",
+    "shipped_scenes",
+]
 
 #: The folder of the scene files shipped with the package.
 SHIPPED = Path(str(resources.files("flickervideo") / "scenes"))
@@ -51,11 +60,16 @@ def _description(path: Path) -> str:
     return re.split(r"(?<=[.!?])\s+", paragraph, maxsplit=1)[0]
 
 
+def shipped_files(folder: Path) -> tuple[ShippedScene, ...]:
+    """The YAML files of a shipped ``folder`` (scenes, sweeps, datasets), sorted by name."""
+    files = sorted(folder.glob("*.yaml"))
+    return tuple(ShippedScene(p.stem, p, _description(p)) for p in files)
+
+
 @functools.cache
 def shipped_scenes() -> tuple[ShippedScene, ...]:
     """The shipped scenes, sorted by name."""
-    files = sorted(SHIPPED.glob("*.yaml"))
-    return tuple(ShippedScene(p.stem, p, _description(p)) for p in files)
+    return shipped_files(SHIPPED)
 
 
 def shipped_scene(name: str | os.PathLike[str]) -> Path | None:
