@@ -144,7 +144,7 @@ def test_errors_are_one_line_and_write_nothing(tmp_path, rendered):
     (tmp_path / "empty").mkdir()
     cases = [
         ([str(tmp_path / "nowhere")], "no such folder"),
-        ([str(tmp_path / "empty")], "not a render, measure or sweep folder"),
+        ([str(tmp_path / "empty")], "not a render, measure, sweep, study or dataset folder"),
         ([str(rendered), "-o", str(tmp_path)], "is a folder"),
         ([str(rendered), "-o", str(tmp_path / "no" / "p.html")], "no such folder for the page"),
     ]

@@ -295,6 +295,13 @@ def _fill(
         entry[key] = v[j].item()
 
 
+def _extras(values: dict[str, npt.NDArray[np.float64]], on: Reference) -> dict[str, list[str]]:
+    """``{"extra_metrics": [names]}``: the outputs the extra metrics added; {} without any."""
+    builtin = {"fmi", "fdi", f"mmp_{on.kind}", "dominant_frequency"}
+    names = [k for k in values if k not in builtin]
+    return {"extra_metrics": names} if names else {}
+
+
 def _saturation(
     entry: dict[str, Any],
     maxima: npt.NDArray[np.float64],
@@ -352,8 +359,7 @@ def measure(
     frames' header) each ROI is measured per CFA plane (``led/R``, ``led/Gr``, ...), unless
     ``per_plane`` is False. For every render with raw exposures, each ROI is also flagged when
     a raw exposure saturates in it (``raw_saturated``). ``metrics`` names further metrics of the
-    registry (or ``MODULE:FUNCTION`` plug-ins), added to each ROI's entry by output name; the
-    names of their outputs are ``source["extra_metrics"]`` (absent without any).
+    registry (or ``MODULE:FUNCTION`` plug-ins), added to each ROI's entry by output name.
 
     Raises
     ------
@@ -386,8 +392,6 @@ def measure(
     if level is None:
         level = None if clip_free else raw.get(src.channel, src.saturation_level)
     values = _metric_values(x, off, on, options, src.fps, extra)
-    builtin = {"fmi", "fdi", f"mmp_{on.kind}", "dominant_frequency"}
-    extra_outputs = [k for k in values if k not in builtin]  # what --metric added, by output
     out = []
     for j, it in enumerate(items):
         entry = _entry(it, x[:, j])
@@ -408,7 +412,7 @@ def measure(
         "raw_saturation_dn": raw or None,
         "x_ref_off": None if off is None else off.source,
         "x_ref_on": on.source,
-        **({"extra_metrics": extra_outputs} if extra_outputs else {}),
+        **_extras(values, on),
     }
     notes = _notes(src, off, on, level, raw, x, items)
     if truncated is not None:

@@ -53,13 +53,13 @@ RESULT_COLUMNS = (
 )
 
 MARKER = "study.json"
-#: A study folder, as an earlier one is recognised: its record, the table, the summary and
-#: the figures.
+#: A study folder, as an earlier one is recognised: its record, the table, the summary, the
+#: figures, and the page ``flickervideo report`` adds.
 OUTPUT = OutputKind(
     name="study",
     marker=MARKER,
     kind="flickervideo study p2020",
-    files=(r"results\.csv", r"summary\.md", r"[^/]+\.png"),
+    files=(r"results\.csv", r"summary\.md", r"[^/]+\.png", r"report\.html"),
 )
 
 # The paper's example configurations: (frequency, duty, exposure) -> figure numbers.

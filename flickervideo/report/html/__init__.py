@@ -1,4 +1,4 @@
-"""HTML reports: one self-contained page per render, measurement or sweep folder.
+"""HTML reports: one self-contained page per render, measurement, sweep, study or dataset folder.
 
 Exports :func:`write_report` and :func:`folder_kind`. The page holds its CSS, JS and images
 inline; videos are referenced beside it (relative URLs), never embedded. It works offline in
@@ -7,7 +7,11 @@ any browser, light or dark.
 - :func:`~flickervideo.report.html.render.render_page`: video with ROIs and frame stepping,
   exact truth beside the measured values, series, timing diagram, banding view, exposures;
 - :func:`~flickervideo.report.html.measure.measure_page`: any camera's measurement;
-- :func:`~flickervideo.report.html.sweep.sweep_page`: figures and the metric test report.
+- :func:`~flickervideo.report.html.sweep.sweep_page`: figures and the metric test report;
+- :func:`~flickervideo.report.html.study.study_page`: a study's results table, the paper's
+  figures and its summary;
+- :func:`~flickervideo.report.html.dataset.dataset_page`: a dataset's index, with links to its
+  renders' pages, and its metric maps over the swept keys.
 """
 
 from __future__ import annotations
@@ -22,20 +26,24 @@ from ...io.atomic import atomic_path
 __all__ = ["KINDS", "folder_kind", "write_report"]
 
 #: The folders a report is made of, by the record that marks them.
-KINDS = {"sweep.json": "sweep", "run.json": "render", "metrics.json": "measure"}
+KINDS = {
+    "sweep.json": "sweep",
+    "study.json": "study",
+    "dataset.json": "dataset",
+    "run.json": "render",
+    "metrics.json": "measure",
+}
+_NAMED = "a render, measure, sweep, study or dataset folder"
 
 
 def folder_kind(folder: Path) -> str:
-    """``render``, ``measure`` or ``sweep``: what the folder holds, by its record."""
+    """``render``, ``measure``, ``sweep``, ``study`` or ``dataset``: by the folder's record."""
     if not folder.is_dir():
-        raise InputError(f"{folder}: no such folder (give a render, measure or sweep folder)")
+        raise InputError(f"{folder}: no such folder (give {_NAMED})")
     for marker, kind in KINDS.items():
         if (folder / marker).is_file():
             return kind
-    raise InputError(
-        f"{folder}: not a render, measure or sweep folder (it has no run.json, metrics.json or "
-        "sweep.json)"
-    )
+    raise InputError(f"{folder}: not {_NAMED} (it has none of {', '.join(KINDS)})")
 
 
 def write_report(
@@ -60,6 +68,14 @@ def write_report(
         from .measure import measure_page
 
         text = measure_page(src, target)
+    elif kind == "study":
+        from .study import study_page
+
+        text = study_page(src, target)
+    elif kind == "dataset":
+        from .dataset import dataset_page
+
+        text = dataset_page(src, target)
     else:
         from .sweep import sweep_page
 

@@ -37,11 +37,12 @@ def png_uri(data: bytes) -> str:
 
 @dataclass(frozen=True)
 class Cell:
-    """A table cell: its text, the value it sorts by, and CSS classes."""
+    """A table cell: its text, the value it sorts by, CSS classes, and a link (a relative URL)."""
 
     text: str
     sort: str = ""
     classes: str = ""
+    href: str = ""
 
 
 def cell(value: Any, *, digits: int = 4, classes: str = "") -> Cell:
@@ -83,7 +84,8 @@ def table(
             c = c if isinstance(c, Cell) else cell(c)
             attrs = f' class="{c.classes}"' if c.classes else ""
             attrs += f' data-v="{esc(c.sort)}"' if c.sort else ""
-            tds.append(f"<td{attrs}>{esc(c.text)}</td>")
+            text = f'<a href="{esc(c.href)}">{esc(c.text)}</a>' if c.href else esc(c.text)
+            tds.append(f"<td{attrs}>{text}</td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
     cap = f"<caption class=hint>{esc(caption)}</caption>" if caption else ""
     ident = f' id="{esc(table_id)}"' if table_id else ""
