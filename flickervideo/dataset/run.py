@@ -259,7 +259,7 @@ def _record(
         "engine": engine,
         "seconds": seconds,
         "renders": "renders/<config_id>/: one render folder per configuration (run.json)",
-        "index": "index/: Parquet, one row per configuration and ROI (pandas.read_parquet)",
+        "index": "index/: Parquet, one row per configuration and ROI (pyarrow.parquet.read_table)",
         **provenance(command=command),
     }  # fmt: skip
 
