@@ -1,4 +1,4 @@
-"""``flickervideo report DIR [-o FILE]``: one HTML page of a render, measurement or sweep."""
+"""``flickervideo report DIR [-o FILE]``: one HTML page of an output folder, any kind."""
 
 from __future__ import annotations
 
@@ -8,18 +8,21 @@ from .._progress import Progress
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
-HELP = "an HTML page of a render, measure or sweep folder"
+HELP = "an HTML page of a render, measure, sweep, study or dataset folder"
 DESCRIPTION = (
     "Write one self-contained HTML page (inline CSS, JS and figures; the video referenced beside "
     "it) of a render folder (the video with its ROIs and frame stepping, the exact truth beside "
-    "what measure reads back, series, timing diagram, banding view), a measure output or a "
-    "sweep output. Open it in any browser, offline."
+    "what measure reads back, series, timing diagram, banding view), a measure, sweep or study "
+    "output, or a dataset (its index linked to its renders' pages, its metric maps). Open it in "
+    "any browser, offline."
 )
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
-    p.add_argument("folder", metavar="DIR", help="a render, measure or sweep output folder")
+    p.add_argument(
+        "folder", metavar="DIR", help="a render, measure, sweep, study or dataset output folder"
+    )
     p.add_argument(
         "-o", "--output", default=None, metavar="FILE", help="the page (default: DIR/report.html)"
     )
