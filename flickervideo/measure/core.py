@@ -295,6 +295,13 @@ def _fill(
         entry[key] = v[j].item()
 
 
+def _extras(values: dict[str, npt.NDArray[np.float64]], on: Reference) -> dict[str, list[str]]:
+    """``{"extra_metrics": [names]}``: the outputs the extra metrics added; {} without any."""
+    builtin = {"fmi", "fdi", f"mmp_{on.kind}", "dominant_frequency"}
+    names = [k for k in values if k not in builtin]
+    return {"extra_metrics": names} if names else {}
+
+
 def _saturation(
     entry: dict[str, Any],
     maxima: npt.NDArray[np.float64],
@@ -405,6 +412,7 @@ def measure(
         "raw_saturation_dn": raw or None,
         "x_ref_off": None if off is None else off.source,
         "x_ref_on": on.source,
+        **_extras(values, on),
     }
     notes = _notes(src, off, on, level, raw, x, items)
     if truncated is not None:
