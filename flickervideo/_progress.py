@@ -1,7 +1,9 @@
 """A small terminal progress bar: items done, the rate and the time left, on stderr.
 
-On a terminal the bar redraws in place; otherwise (logs, CI) it prints a line at every tenth of
-the work, so captured output stays short.
+Exports :class:`Progress` (one bar) and :class:`Phases` (a command's phases, one labelled line
+or bar each: starting the cluster, evaluating, drawing the report). On a terminal a bar redraws
+in place; otherwise (logs, CI) it prints a line at every tenth of the work, so captured output
+stays short.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ import sys
 import time
 from typing import TextIO
 
-__all__ = ["Progress"]
+__all__ = ["Phases", "Progress"]
 
 
 class Progress:
@@ -91,6 +93,73 @@ class Progress:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+class Phases:
+    """The phases of a long command, each its own labelled line under one label.
+
+    A phase with items is a :class:`Progress` bar (``label: what: 12/80 figures [...]``); its
+    first :meth:`update` is what an earlier run did (a resumed run's), as the runs report it.
+    A phase without items is one line when it begins and one with its time when it ends
+    (``label: starting a local Dask cluster of 2 processes: 4.8 s``).
+
+    Parameters
+    ----------
+    label : str
+        What the command does ("sweep lfm_map").
+    enabled : bool
+        False prints nothing (``--quiet``).
+    stream : file, optional
+        Where to write; default ``sys.stderr``.
+    """
+
+    def __init__(self, label: str, *, enabled: bool = True, stream: TextIO | None = None) -> None:
+        self.label = label
+        self.enabled = enabled
+        self.stream = sys.stderr if stream is None else stream
+        self._bar: Progress | None = None
+        self._plain: tuple[str, float] | None = None  # a phase without items, and its start
+        self._first = False
+
+    def begin(self, what: str, total: int = 0, unit: str = "item") -> None:
+        """End the current phase and begin ``what`` (``total`` items of ``unit``, or none)."""
+        self.end()
+        if total > 0:
+            self._bar = Progress(total, label=f"{self.label}: {what}", unit=unit,
+                                 enabled=self.enabled, stream=self.stream)  # fmt: skip
+            self._first = True
+            return
+        self._plain = (what, time.perf_counter())
+        if self.enabled:
+            tty = bool(getattr(self.stream, "isatty", lambda: False)())
+            self.stream.write(f"{self.label}: {what} ..." + ("" if tty else "\n"))
+            self.stream.flush()
+
+    def update(self, n: int = 1) -> None:
+        """Record ``n`` more items of the current phase (its first call: an earlier run's)."""
+        if self._bar is not None:
+            self._bar.update(n, earlier=self._first)
+        self._first = False
+
+    def end(self) -> None:
+        """End the current phase: close its bar, or print its time."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+        if self._plain is not None:
+            what, t0 = self._plain
+            self._plain = None
+            if self.enabled:
+                tty = bool(getattr(self.stream, "isatty", lambda: False)())
+                lead = "\r" if tty else ""
+                self.stream.write(f"{lead}{self.label}: {what}: {time.perf_counter() - t0:.1f} s\n")
+                self.stream.flush()
+
+    def __enter__(self) -> Phases:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.end()
 
 
 def _fmt_time(seconds: float) -> str:

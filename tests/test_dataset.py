@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -108,15 +109,28 @@ def on_cluster(cluster, tmp_path_factory):
     file = write(here)
     out = here / "out"
     done = subprocess.run(
-        cli(str(file), "-o", str(out), "--scheduler", cluster, "-q"),
+        cli(str(file), "-o", str(out), "--scheduler", cluster),
         cwd=here,
         capture_output=True,
         text=True,
         timeout=120,
     )
-    assert (done.returncode, done.stderr) == (0, ""), done.stderr
-    assert done.stdout.startswith(f"wrote {out}/ ({N} renders, {N * ROIS} index rows, ")
-    assert done.stdout.endswith(f"dask scheduler {cluster})\n")
+    assert done.returncode == 0, done.stderr
+    # progress on stderr, a labelled line per phase: reaching the cluster (timed), rendering
+    lines = done.stderr.splitlines()
+    reach = f"dataset d12: connecting to the Dask scheduler {cluster}"
+    assert lines[0] == f"{reach} ..."
+    assert re.fullmatch(rf"{re.escape(reach)}: \d+\.\d s", lines[1]), lines[1]
+    assert lines[2].startswith(f"dataset d12: rendering: 0/{N} configs [")
+    assert lines[-1].startswith(f"dataset d12: rendering: {N}/{N} configs [")
+    timing = json.loads((out / MARKER).read_text(encoding="utf-8"))["timing"]
+    assert done.stdout == f"wrote {out}/ ({timing['text']}, {N * ROIS} index rows, " + (
+        f"dask scheduler {cluster})\n"
+    )
+    assert timing["text"].startswith(f"{N} renders in {timing['total_s']:.1f} s (cluster start ")
+    assert f"; rendering {timing['rendering_s']:.1f} s, " in timing["text"]
+    assert timing["rendering_items"] == N and timing["report_s"] is None
+    assert timing["total_s"] > timing["cluster_start_s"] + timing["rendering_s"]
     return out
 
 

@@ -272,8 +272,14 @@ def test_a_local_cluster_changes_nothing(reference, tmp_path):
             other.listen()
         except OSError:  # taken already
             pass
-        res = run_sweep(sweep_from_dict(SWEEP), out, workers=2)
+        phases: list[tuple[str, int, str]] = []
+        res = run_sweep(sweep_from_dict(SWEEP), out, workers=2, phase=lambda *a: phases.append(a))
     assert res.engine == "local dask cluster of 2 processes"
+    # starting the cluster is announced before the evaluation, and timed apart from it
+    assert phases == [("starting a local Dask cluster of 2 processes", 0, ""),
+                      ("evaluating", N, "config")]  # fmt: skip
+    assert res.timing is not None and res.timing.cluster_s > 0 and res.timing.work_s > 0
+    assert res.seconds == res.timing.total_s > res.timing.cluster_s + res.timing.work_s
     assert len(parts(out)) == 5
     assert_identical(table(out), reference[1])
 
@@ -399,10 +405,17 @@ def test_two_sweeps_at_once_on_one_cluster_keep_their_chunks(cluster, tmp_path):
 def test_the_cli_sends_chunks_to_a_scheduler(cluster, tmp_path):
     file = write_sweep(tmp_path / "c.yaml", CLI_SWEEP)
     out = tmp_path / "out"
-    rc, stdout, stderr = run_cli(["sweep", str(file), "-o", str(out), "--scheduler", cluster, "-q"])
-    assert (rc, stderr) == (0, "")
-    assert stdout.startswith(f"wrote {out}/ (20 configurations, ")
-    assert stdout.endswith(f" per second, dask scheduler {cluster})\n")
+    rc, stdout, stderr = run_cli(["sweep", str(file), "-o", str(out), "--scheduler", cluster])
+    assert rc == 0
+    assert stdout.startswith(f"wrote {out}/ (20 configurations in ")
+    assert "(cluster start " in stdout and "; evaluation " in stdout
+    assert stdout.endswith(f"), dask scheduler {cluster})\n")
+    # reaching the cluster is a phase of its own, before the evaluation, with its time
+    lines = stderr.splitlines()
+    reached = f"sweep c: connecting to the Dask scheduler {cluster}: "
+    at = next(i for i, line in enumerate(lines) if line.startswith(reached))
+    assert lines[at].endswith(" s") and lines[at - 1] == reached[:-2] + " ..."
+    assert lines[at + 1].startswith("sweep c: evaluating: 0/20 configs")
     run_sweep(sweep_from_dict(CLI_SWEEP), tmp_path / "ref", workers=1)
     assert_identical(table(out), table(tmp_path / "ref"))
 
@@ -460,7 +473,10 @@ def test_a_killed_sweep_resumes_to_the_same_table(tmp_path):
         str(file), "-o", str(target), "--workers", "1", "--resume", "-q", cwd=tmp_path
     )
     assert (done.returncode, done.stderr) == (0, "")
-    assert done.stdout.startswith(f"wrote {target}/ (2000 configurations, ")
+    assert done.stdout.startswith(f"wrote {target}/ (2,000 configurations in ")
+    evaluated = 2000 - 5 * len(kept)  # the chunks left: the rate is of those alone
+    assert "(evaluation " in done.stdout
+    assert f" for the {evaluated:,} not done before, " in done.stdout
     assert not partial.exists() and hidden(tmp_path) == []
     assert parts(target) == [f"part-{i:06d}.parquet" for i in range(KILL_CHUNKS)]
     # the parts finished before the kill were kept, not evaluated again
@@ -730,8 +746,9 @@ def test_quiet_prints_only_the_final_line(tmp_path):
     assert done.returncode == 0 and done.stderr == ""
     lines = done.stdout.splitlines()
     assert len(lines) == 1
-    assert lines[0].startswith("wrote o/ (20 configurations, ")
-    assert lines[0].endswith(" per second, in-process)")
+    assert lines[0].startswith("wrote o/ (20 configurations in ")
+    assert lines[0].endswith(" per second; report " + lines[0].rsplit("; report ", 1)[1])
+    assert lines[0].endswith(" s), in-process)")
     assert len(table(tmp_path / "o")) == 20
 
 
@@ -741,9 +758,43 @@ def test_progress_goes_to_stderr_and_the_folder_is_named(tmp_path, monkeypatch):
     rc, stdout, stderr = run_cli(["sweep", str(file), "--workers", "1"])
     assert rc == 0
     out = Path("outputs") / "sweeps" / "c"  # the default folder
-    assert stdout.startswith(f"wrote {out}/ (20 configurations, ") and stdout.count("\n") == 1
-    assert "sweep c: 20/20 configs" in stderr.splitlines()[-1]
+    assert stdout.startswith(f"wrote {out}/ (20 configurations in ") and stdout.count("\n") == 1
     assert len(table(tmp_path / out)) == 20
+    # every phase has its own labelled line: the evaluation, the summary, the report's figures
+    lines = stderr.splitlines()
+    assert lines[0].startswith("sweep c: evaluating: 0/20 configs [")
+    assert lines[1].startswith("sweep c: evaluating: 6/20 configs [")  # the first chunk of 6
+    assert any(line.startswith("sweep c: evaluating: 20/20 configs [") for line in lines)
+    assert "sweep c: summarising the results ..." in lines
+    figures = len(list((tmp_path / out / "figures").glob("*.png")))
+    assert figures == 1  # the line plot of the one axis
+    assert lines[-2].startswith(f"sweep c: drawing the report: 0/{figures} figures [")
+    assert lines[-1].startswith(f"sweep c: drawing the report: {figures}/{figures} figures [")
+
+
+def test_the_times_are_stated_alike_everywhere(tmp_path):
+    """The closing line, summary.md and sweep.json: the total beside the evaluation's rate."""
+    file = write_sweep(tmp_path / "c.yaml", CLI_SWEEP)
+    rc, stdout, _ = run_cli(["sweep", str(file), "-o", str(tmp_path / "o"), "--workers", "1"])
+    assert rc == 0
+    record = strict_json((tmp_path / "o" / MARKER).read_text(encoding="utf-8"))
+    timing = record["timing"]
+    text = timing["text"]
+    assert stdout == f"wrote {tmp_path / 'o'}/ ({text}, in-process)\n"
+    summary = (tmp_path / "o" / "summary.md").read_text(encoding="utf-8")
+    assert f"\nTime: {text}.\n" in summary
+    assert record["seconds"] == timing["total_s"]
+    assert timing["cluster_start_s"] is None  # in this process: no cluster
+    assert timing["evaluation_items"] == 20
+    assert timing["per_second"] == pytest.approx(20 / timing["evaluation_s"], rel=1e-12)
+    assert timing["total_s"] > timing["evaluation_s"] + timing["report_s"] > 0
+    rate = f"{timing['per_second']:,.0f}" if timing["per_second"] >= 100 else (
+        f"{timing['per_second']:.3g}"
+    )  # fmt: skip
+    assert text == (
+        f"20 configurations in {timing['total_s']:.1f} s (evaluation "
+        f"{timing['evaluation_s']:.1f} s, {rate} per second; report {timing['report_s']:.1f} s)"
+    )
 
 
 def test_a_metric_option_adds_a_column(tmp_path):

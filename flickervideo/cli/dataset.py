@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .._progress import Progress
+from .._progress import Phases
 from ._args import add_engine, add_output, add_overwrite, add_quiet
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
@@ -42,14 +42,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     plan = load_dataset(args.dataset)
     out = Path(args.output) if args.output else Path("outputs") / plan.name
-    with Progress(
-        plan.n, label=f"dataset {plan.name}", unit="config", enabled=not args.quiet
-    ) as bar:
-        calls = iter(range(2**62))
-
-        def update(n: int) -> None:  # run_dataset's first call: what a killed run finished
-            bar.update(n, earlier=next(calls) == 0)
-
+    with Phases(f"dataset {plan.name}", enabled=not args.quiet) as phases:
         try:
             res = run_dataset(
                 plan,
@@ -59,7 +52,8 @@ def run(args: argparse.Namespace) -> int:
                 resume=args.resume,
                 overwrite=args.overwrite,
                 yes=args.yes,
-                progress=update,
+                progress=phases.update,
+                phase=phases.begin,
                 command=args.command_line,
             )
         except KeyboardInterrupt:
@@ -69,8 +63,6 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
             return 130
-    print(
-        f"wrote {res.folder}/ ({res.n} renders, {res.rows} index rows, {res.seconds:.1f} s, "
-        f"{res.engine})"
-    )
+    assert res.timing is not None
+    print(f"wrote {res.folder}/ ({res.timing.text()}, {res.rows} index rows, {res.engine})")
     return 0

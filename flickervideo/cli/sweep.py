@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from pathlib import Path
 
-from .._progress import Progress
+from .._progress import Phases
 from ._args import (
     add_engine,
     add_metric,
@@ -42,7 +43,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the sweep; print the folder."""
+    """Run the sweep; print the folder and where the time went."""
     from ..sweep import load_sweep
     from ..sweep.report import write_report
     from ..sweep.run import run_sweep
@@ -52,13 +53,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     plan = load_sweep(args.sweep, extra_metrics=args.metric)
     out = Path(args.output) if args.output else Path("outputs") / "sweeps" / str(plan.sweep.name)
-    label = f"sweep {plan.sweep.name}"
-    with Progress(plan.n, label=label, unit="config", enabled=not args.quiet) as bar:
-        calls = iter(range(2**62))
-
-        def update(n: int) -> None:  # run_sweep's first call: what a killed run finished
-            bar.update(n, earlier=next(calls) == 0)
-
+    with Phases(f"sweep {plan.sweep.name}", enabled=not args.quiet) as phases:
         try:
             res = run_sweep(
                 plan,
@@ -68,9 +63,10 @@ def run(args: argparse.Namespace) -> int:
                 resume=args.resume,
                 overwrite=args.overwrite,
                 yes=args.yes,
-                progress=update,
+                progress=phases.update,
+                phase=phases.begin,
                 command=args.command_line,
-                report=write_report,
+                report=functools.partial(write_report, phase=phases.begin, progress=phases.update),
             )
         except KeyboardInterrupt as exc:
             print(
@@ -79,6 +75,6 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
             return interrupt_status(exc)
-    rate = res.evaluated / res.seconds if res.seconds > 0 else float("inf")
-    print(f"wrote {res.folder}/ ({res.n} configurations, {rate:,.0f} per second, {res.engine})")
+    assert res.timing is not None
+    print(f"wrote {res.folder}/ ({res.timing.text()}, {res.engine})")
     return 0

@@ -26,10 +26,11 @@ from pathlib import Path
 from ..errors import InputError, ParameterError
 from ..io.outdir import OutputKind, check_target, no_space, reserve
 from ..io.provenance import provenance
+from ..sweep.clock import RunTiming
 from ..sweep.cluster import (
     Chunk,
-    choose_engine,
     chunk_ranges,
+    open_engine,
     open_partial,
     publish_partial,
     write_parts,
@@ -79,9 +80,10 @@ class DatasetResult:
     folder: Path
     n: int
     rows: int
-    seconds: float
+    seconds: float  # in all (:attr:`~flickervideo.sweep.clock.RunTiming.total_s`)
     engine: str
     rendered: int = 0  # configurations rendered by this run's chunks (fewer when resumed)
+    timing: RunTiming | None = None
 
 
 def _estimate(plan: DatasetPlan) -> int:
@@ -171,6 +173,7 @@ def run_dataset(
     overwrite: bool = False,
     yes: bool = False,
     progress: Callable[[int], None] | None = None,
+    phase: Callable[[str, int, str], None] | None = None,
     command: list[str] | None = None,
 ) -> DatasetResult:
     """Render a dataset into ``out_dir``: ``renders/``, ``index/`` and ``dataset.json``.
@@ -193,6 +196,9 @@ def run_dataset(
     progress : callable, optional
         Called first with the number of configurations an earlier, killed run indexed (0 for a
         fresh dataset), then with that of each chunk as it finishes.
+    phase : callable, optional
+        ``phase(what, total, unit)`` as each phase begins: starting a cluster (``total`` 0),
+        ``"rendering"`` (the configurations, counted by ``progress``).
 
     Returns
     -------
@@ -206,6 +212,7 @@ def run_dataset(
     InputError
         For a target that cannot be written, or ``resume`` without an unfinished dataset.
     """
+    timing = RunTiming(work="rendering", unit="renders", items=plan.n)
     if workers is not None and workers < 1:
         raise ParameterError(f"workers must be >= 1, got {workers}")
     target = Path(out_dir)
@@ -214,14 +221,12 @@ def run_dataset(
     with reserve(target) as real:
         partial, chunks = _start(plan, target, real, resume=resume, overwrite=overwrite)
         try:
-            seconds, engine, rendered = _evaluate(
-                plan, partial, chunks, workers, scheduler, progress
-            )
+            engine = _evaluate(plan, partial, chunks, workers, scheduler, progress, phase, timing)
             rows = _finish(partial)
         except BaseException as exc:
             _keep_or_remove(partial, exc, target)
             raise
-        record = _record(plan, len(chunks), engine, seconds, rows, command)
+        record = _record(plan, len(chunks), engine, timing.finish(), rows, command)
         publish_partial(
             partial,
             real,
@@ -229,14 +234,15 @@ def run_dataset(
             record=record,
             on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
         )
-    return DatasetResult(target, plan.n, rows, seconds, engine, rendered)
+    assert timing.total_s is not None
+    return DatasetResult(target, plan.n, rows, timing.total_s, engine, timing.done, timing)
 
 
 def _record(
     plan: DatasetPlan,
     chunks: int,
     engine: str,
-    seconds: float,
+    timing: RunTiming,
     rows: int,
     command: list[str] | None,
 ) -> dict[str, object]:
@@ -257,7 +263,8 @@ def _record(
                  "configuration i: SeedSequence([seed, i]).generate_state(1)[0]",
         "chunking": {"chunk_size": plan.dataset.chunk_size, "chunks": chunks},
         "engine": engine,
-        "seconds": seconds,
+        "seconds": timing.total_s,
+        "timing": timing.record(),
         "renders": "renders/<config_id>/: one render folder per configuration (run.json)",
         "index": "index/: Parquet, one row per configuration and ROI (pandas.read_parquet)",
         **provenance(command=command),
@@ -271,13 +278,15 @@ def _evaluate(
     workers: int | None,
     scheduler: str | None,
     progress: Callable[[int], None] | None,
-) -> tuple[float, str, int]:
-    """Run the chunks without an index part: (seconds, engine, configurations)."""
+    phase: Callable[[str, int, str], None] | None,
+    timing: RunTiming,
+) -> str:
+    """Run the chunks without an index part, timed into ``timing``: the engine's name."""
     index = partial / "index"
     done = _verified(plan, partial, chunks, _done(index, chunks))
     todo = [c for c in chunks if c[0] not in done]
     payload, where = plan_payload(plan), str(partial.resolve())
-    engine, stream = choose_engine(
+    with open_engine(
         render_chunk,
         todo,
         in_process=functools.partial(_in_process, payload, where),
@@ -286,9 +295,15 @@ def _evaluate(
         workers=min(workers or os.cpu_count() or 1, len(todo)),  # no more workers than chunks
         scheduler=scheduler,
         prefix="ds",
-    )
-    seconds, count = write_parts(stream, index, n=plan.n, todo=todo, progress=progress)
-    return seconds, engine, count
+        starting=None if phase is None else lambda what: phase(what, 0, ""),
+    ) as engine:
+        if phase is not None:
+            phase("rendering", plan.n, "config")
+        timing.cluster_s = engine.start_s
+        timing.work_s, timing.done = write_parts(
+            engine.stream, index, n=plan.n, todo=todo, progress=progress
+        )
+    return engine.name
 
 
 def _finish(partial: Path) -> int:

@@ -3,9 +3,10 @@
 Exports nothing of its own; importing it registers ``fmi``, ``fdi``, ``mmp`` (one output per
 on-reference of the context: ``mmp_on_level``, ``mmp_dc_equivalent``, ``mmp_segment_mean``,
 ...), ``saturated``, and the light-side figures ``percent_flicker``, ``apparent_frequency`` and
-``dominant_frequency``. Each is the function of :mod:`~flickervideo.metrics.p2020`,
-:mod:`~flickervideo.metrics.references` or :mod:`~flickervideo.metrics.light_side` applied
-with the context's references and settings.
+``dominant_frequency``, each with its direction (``higher_is``: FMI, percent flicker and
+saturation are worse when higher, FDI and every MMP better, the frequencies neither). Each is
+the function of :mod:`~flickervideo.metrics.p2020`, :mod:`~flickervideo.metrics.references` or
+:mod:`~flickervideo.metrics.light_side` applied with the context's references and settings.
 """
 
 from __future__ import annotations
@@ -24,13 +25,13 @@ __all__: list[str] = []
 Series = npt.NDArray[np.float64]
 
 
-@register_metric("fmi")
+@register_metric("fmi", higher_is="worse")
 def _fmi(x: Series, ctx: MetricContext) -> Any:
     """Flicker modulation index, (max - min) / (max + min) over the frames (eq. 1)."""
     return fmi(x)
 
 
-@register_metric("fdi")
+@register_metric("fdi", higher_is="better")
 def _fdi(x: Series, ctx: MetricContext) -> Any:
     """Flicker detection index against X_ref,off (eq. 2); NaN without an off reference."""
     if ctx.x_ref_off is None:
@@ -39,7 +40,7 @@ def _fdi(x: Series, ctx: MetricContext) -> Any:
     return fdi(x, x_ref_off=off, threshold=ctx.threshold)
 
 
-@register_metric("mmp")
+@register_metric("mmp", higher_is="better")
 def _mmp(x: Series, ctx: MetricContext) -> Any:
     """Modulation mitigation probability (eq. 3), one output per on-reference of the context."""
     return {
@@ -50,7 +51,7 @@ def _mmp(x: Series, ctx: MetricContext) -> Any:
     }
 
 
-@register_metric("saturated")
+@register_metric("saturated", higher_is="worse")
 def _saturated(x: Series, ctx: MetricContext) -> Any:
     """Whether the series reaches the saturation level (full well) in any frame."""
     if ctx.saturation_level is None:
@@ -59,7 +60,7 @@ def _saturated(x: Series, ctx: MetricContext) -> Any:
     return np.any(x >= level, axis=0)
 
 
-@register_metric("percent_flicker")
+@register_metric("percent_flicker", higher_is="worse")
 def _percent_flicker(x: Series, ctx: MetricContext) -> Any:
     """The light's percent flicker, 100 (max - min) / (max + min) of L(t) (IEEE 1789)."""
     hi = np.asarray(ctx.light_maximum, dtype=np.float64)
@@ -68,13 +69,13 @@ def _percent_flicker(x: Series, ctx: MetricContext) -> Any:
     return np.where(den > 0, 100.0 * (hi - lo) / np.where(den > 0, den, 1.0), 0.0)
 
 
-@register_metric("apparent_frequency")
+@register_metric("apparent_frequency", higher_is=None)
 def _apparent_frequency(x: Series, ctx: MetricContext) -> Any:
     """The light's flicker frequency aliased at the frame rate, Hz (predicted)."""
     return np.asarray(ctx.apparent_frequency_hz, dtype=np.float64)
 
 
-@register_metric("dominant_frequency")
+@register_metric("dominant_frequency", higher_is=None)
 def _dominant_frequency(x: Series, ctx: MetricContext) -> Any:
     """The strongest frequency of the series, Hz (measured)."""
     fps = np.asarray(ctx.fps, dtype=np.float64)

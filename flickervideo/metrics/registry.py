@@ -17,6 +17,17 @@ from output names to such arrays. Users add metrics three ways, all ending here:
 
 A metric's name is its output's name when it returns one value; a mapping's keys are the
 outputs' names (the built-in ``mmp`` gives ``mmp_on_level``, ``mmp_dc_equivalent``, ...).
+
+A metric states which way it points, ``higher_is``: ``"worse"`` (a flicker severity: FMI,
+percent flicker, saturated), ``"better"`` (FDI and every MMP: the fraction of frames that show
+the light as it is) or None (not a judgement of quality: apparent and dominant frequency). A
+sweep's metric test compares metrics on ranks oriented by it, so that a "better" metric and a
+"worse" one that agree are seen to agree. A plug-in states it with
+``register_metric(..., higher_is="better")`` or a function attribute
+``fn.higher_is = "better"`` (for a metric with several outputs, optionally a mapping of output
+name to direction; outputs it does not name take the default). A plug-in that states nothing
+is taken as ``"worse"`` (:data:`DEFAULT_HIGHER_IS`: a flicker-severity metric, like FMI), and a
+sweep file can override it per metric (``{metric: my_metrics.py:pmod, higher_is: better}``).
 """
 
 from __future__ import annotations
@@ -26,7 +37,7 @@ import importlib.util
 import os
 import sys
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -38,7 +49,9 @@ from .._checks import one_of
 from ..errors import ParameterError
 
 __all__ = [
+    "DEFAULT_HIGHER_IS",
     "ENTRY_POINT_GROUP",
+    "HIGHER_IS",
     "METRICS",
     "Metric",
     "MetricContext",
@@ -53,6 +66,13 @@ __all__ = [
 ENTRY_POINT_GROUP = "flickervideo.metrics"
 
 MetricFunction = Callable[[npt.NDArray[np.float64], "MetricContext"], Any]
+#: Which way a metric can point: higher values are better, or worse.
+HIGHER_IS = ("better", "worse")
+#: The direction of a plug-in that states none: a flicker severity, as FMI and percent flicker.
+DEFAULT_HIGHER_IS = "worse"
+#: A direction: one of :data:`HIGHER_IS`, None (no direction), or by output name.
+Direction = str | None | Mapping[str, str | None]
+_UNSTATED = object()  # register_metric's default: the function's attribute, else the default
 
 
 class MetricError(ParameterError):
@@ -102,12 +122,27 @@ class MetricContext:
 
 @dataclass(frozen=True)
 class Metric:
-    """A registered metric: its name, function, documentation and where it came from."""
+    """A registered metric: its name, function, documentation, origin and direction.
+
+    ``higher_is`` is ``"better"``, ``"worse"``, None (no direction: left out of comparisons),
+    or a mapping of output name to one of those (outputs it does not name: ``"worse"``).
+    """
 
     name: str
     function: MetricFunction = field(repr=False)
     doc: str = ""
     origin: str = "builtin"
+    higher_is: Direction = DEFAULT_HIGHER_IS
+
+    def direction(self, output: str) -> str | None:
+        """Which way the output ``output`` of this metric points: better, worse or None."""
+        if isinstance(self.higher_is, Mapping):
+            return self.higher_is.get(output, DEFAULT_HIGHER_IS)
+        return self.higher_is
+
+    def oriented(self, higher_is: Direction) -> Metric:
+        """The same metric with another direction (a sweep file's override), checked."""
+        return replace(self, higher_is=_direction(higher_is, self.name, self.origin))
 
     def __call__(self, x: npt.ArrayLike, ctx: MetricContext) -> dict[str, npt.NDArray[np.float64]]:
         """The metric's outputs by name, each of shape ``x.shape[1:]``.
@@ -156,16 +191,60 @@ _ENTRY_POINTS_LOADED = False
 
 
 def register_metric(
-    name: str | None = None, *, doc: str | None = None, origin: str = "builtin"
+    name: str | None = None,
+    *,
+    doc: str | None = None,
+    origin: str = "builtin",
+    higher_is: Any = _UNSTATED,
 ) -> Callable[[MetricFunction], MetricFunction]:
-    """Register ``fn(x, ctx)`` as a metric (a decorator); the name defaults to the function's."""
+    """Register ``fn(x, ctx)`` as a metric (a decorator); the name defaults to the function's.
+
+    Parameters
+    ----------
+    name : str, optional
+        The metric's name (and its output's, when it returns one value).
+    doc : str, optional
+        One line; default the function's docstring's first line.
+    origin : str
+        Where it comes from, for messages.
+    higher_is : {"better", "worse"}, None or mapping, optional
+        Which way it points (see the module's docstring); default the function's attribute
+        ``higher_is``, else :data:`DEFAULT_HIGHER_IS`.
+
+    Raises
+    ------
+    MetricError
+        For a direction that is none of those.
+    """
 
     def add(fn: MetricFunction) -> MetricFunction:
         key = name or fn.__name__
-        METRICS[key] = Metric(key, fn, doc or (fn.__doc__ or "").strip().split("\n")[0], origin)
+        stated = _stated(fn) if higher_is is _UNSTATED else higher_is
+        first = doc or (fn.__doc__ or "").strip().split("\n")[0]
+        METRICS[key] = Metric(key, fn, first, origin, _direction(stated, key, origin))
         return fn
 
     return add
+
+
+def _stated(fn: Any) -> Any:
+    """The direction a function states by its attribute ``higher_is``, else the default."""
+    return getattr(fn, "higher_is", DEFAULT_HIGHER_IS)
+
+
+def _direction(value: Any, name: str, origin: str) -> Direction:
+    """``value`` checked as a direction of the metric ``name``."""
+    if value is None or (isinstance(value, str) and value in HIGHER_IS):
+        return value
+    if isinstance(value, Mapping) and all(
+        isinstance(k, str) and (v is None or (isinstance(v, str) and v in HIGHER_IS))
+        for k, v in value.items()
+    ):
+        return dict(value)
+    raise MetricError(
+        f"metric {name!r} ({origin}): higher_is {value!r} is invalid, it must be one of "
+        f"('better', 'worse'), None (no direction), or a mapping of output name to one of them"
+    )
 
 
 def _entry_points() -> None:
@@ -184,8 +263,9 @@ def _entry_points() -> None:
                 f"metric {ep.name!r} (entry point {ep.value!r} of {ENTRY_POINT_GROUP}) cannot be "
                 f"imported: {type(exc).__name__}: {exc}"
             ) from None
+        origin = f"entry point {ep.value}"
         METRICS[ep.name] = Metric(ep.name, fn, (fn.__doc__ or "").strip().split("\n")[0],
-                                  f"entry point {ep.value}")  # fmt: skip
+                                  origin, _direction(_stated(fn), ep.name, origin))  # fmt: skip
 
 
 def _import(module: str) -> Any:
@@ -238,7 +318,8 @@ def get_metric(spec: str) -> Metric:
     fn = getattr(mod, func, None)
     if not callable(fn):
         raise MetricError(f"metric {spec!r}: module {module!r} has no function {func!r}")
-    return Metric(func, fn, (fn.__doc__ or "").strip().split("\n")[0], spec)
+    doc = (fn.__doc__ or "").strip().split("\n")[0]
+    return Metric(func, fn, doc, spec, _direction(_stated(fn), func, spec))
 
 
 def metric_names() -> tuple[str, ...]:

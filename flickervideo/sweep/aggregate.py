@@ -1,17 +1,21 @@
 """Summaries of a sweep's results, streamed over its Parquet parts (memory stays flat).
 
-Exports :func:`metric_columns`, :func:`overall`, :func:`pair_grid` and :func:`agreement`.
-Maps of a metric over two axes accumulate the minimum, sum and count of every cell part by
-part; the agreement of two metrics uses a deterministic subsample of at most
-:data:`AGREEMENT_ROWS` configurations (every k-th id), which the outputs state.
+Exports :func:`metric_columns`, :func:`statistics`, :func:`overall`, :func:`axis_scale`,
+:func:`is_categorical`, :func:`value_label`, :func:`pair_grid` and :func:`agreement`. Maps of a
+metric over two axes accumulate the minimum, sum and count of every cell part by part: a grid's
+axis given as a list of values, or of one or two values, has one equal cell per value (labelled
+with it); an even axis (linspace, arange, logspace on a log scale) has cells whose edges are the
+midpoints of its values. The agreement of two metrics uses a deterministic subsample of at most
+:data:`AGREEMENT_ROWS` configurations (every k-th id), which the outputs state, and compares
+their ranks oriented by each metric's direction (high = worse for both).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -19,7 +23,20 @@ import numpy.typing as npt
 from .engine import SweepPlan
 from .spec import AxisSpec
 
-__all__ = ["AGREEMENT_ROWS", "Agreement", "agreement", "metric_columns", "overall", "pair_grid"]
+__all__ = [
+    "AGREEMENT_ROWS",
+    "Agreement",
+    "PairGrid",
+    "Stats",
+    "agreement",
+    "axis_scale",
+    "is_categorical",
+    "metric_columns",
+    "overall",
+    "pair_grid",
+    "statistics",
+    "value_label",
+]
 
 #: Most configurations used to compare two metrics (rank correlation, scatter, disagreements).
 AGREEMENT_ROWS = 200_000
@@ -45,12 +62,28 @@ def metric_columns(plan: SweepPlan, results: Path) -> list[str]:
     return [c for c in names if c not in skip and not c.startswith("x_ref_")]
 
 
-def overall(results: Path, columns: Sequence[str]) -> dict[str, tuple[float, float, float]]:
-    """(min, mean, max) of each column over every configuration (NaN ignored)."""
+class Stats(NamedTuple):
+    """One column over every configuration: its range and mean (NaN ignored), its counts."""
+
+    minimum: float
+    mean: float
+    maximum: float
+    finite: int  # configurations with a finite value
+    rows: int  # configurations
+
+    @property
+    def constant(self) -> bool:
+        """Whether every configuration has the same finite value."""
+        return self.finite == self.rows > 0 and self.minimum == self.maximum
+
+
+def statistics(results: Path, columns: Sequence[str]) -> dict[str, Stats]:
+    """The :class:`Stats` of each column (one pass over the parts)."""
     lo = {c: np.inf for c in columns}
     hi = {c: -np.inf for c in columns}
     total = dict.fromkeys(columns, 0.0)
     count = dict.fromkeys(columns, 0)
+    rows = 0
     for batch in _batches(results, columns):
         for c in columns:
             v = batch[c].astype(np.float64)
@@ -59,7 +92,16 @@ def overall(results: Path, columns: Sequence[str]) -> dict[str, tuple[float, flo
                 lo[c], hi[c] = min(lo[c], float(v.min())), max(hi[c], float(v.max()))
                 total[c] += float(v.sum())
                 count[c] += v.size
-    return {c: (lo[c], total[c] / count[c] if count[c] else np.nan, hi[c]) for c in columns}
+        rows += len(batch[columns[0]]) if columns else 0
+    return {
+        c: Stats(lo[c], total[c] / count[c] if count[c] else np.nan, hi[c], count[c], rows)
+        for c in columns
+    }
+
+
+def overall(results: Path, columns: Sequence[str]) -> dict[str, tuple[float, float, float]]:
+    """(min, mean, max) of each column over every configuration (NaN ignored)."""
+    return {c: (s.minimum, s.mean, s.maximum) for c, s in statistics(results, columns).items()}
 
 
 def axis_scale(plan: SweepPlan, axis: str) -> str:
@@ -71,25 +113,51 @@ def axis_scale(plan: SweepPlan, axis: str) -> str:
     return space.ranges[space.paths.index(axis)][2]
 
 
+def is_categorical(plan: SweepPlan, axis: str) -> bool:
+    """Whether a grid's axis is drawn as one equal cell per value, labelled with it.
+
+    It is unless it is generated evenly (linspace, arange, logspace) with three values or more:
+    a list of values may be uneven (70, 89, 241, 415 Hz), and one or two values make no scale.
+    """
+    space = plan.space
+    if space.kind != "grid":
+        return False
+    spec: Any = (plan.sweep.axes or {})[axis]
+    return not isinstance(spec, AxisSpec) or len(space.axes[space.paths.index(axis)]) < 3
+
+
+def value_label(value: Any) -> str:
+    """A swept value as a tick label: as written (shortest round trip), at most 8 digits."""
+    if isinstance(value, str) or not np.issubdtype(type(value), np.number):
+        return str(value)
+    v = float(value)
+    text = repr(v).removesuffix(".0")  # the shortest text that reads back as the value
+    if sum(ch.isdigit() for ch in text.split("e")[0].lstrip("-0.")) > 8:
+        text = f"{v:.8g}"
+    return text
+
+
 def _cell_edges(values: npt.NDArray[Any], scale: str) -> npt.NDArray[np.float64]:
-    """N + 1 edges around N grid values: midpoints (geometric on a log scale), ends mirrored."""
+    """N + 1 edges around N >= 2 evenly spaced values: midpoints, ends half a step out."""
     v = np.asarray(values, dtype=np.float64)
     w = np.log(v) if scale == "log" else v
-    if w.size < 2:
-        w = np.array([w[0] - 0.5, w[0] + 0.5]) if scale != "log" else w[0] + np.array([-0.5, 0.5])
-        return np.exp(w) if scale == "log" else w
     mid = 0.5 * (w[1:] + w[:-1])
     edges = np.concatenate([[2 * w[0] - mid[0]], mid, [2 * w[-1] - mid[-1]]])
     return np.exp(edges) if scale == "log" else edges
 
 
 def _cells(plan: SweepPlan, batch: dict[str, npt.NDArray[Any]], axis: str) -> tuple[Any, Any]:
-    """Each row's cell along one axis, and the cells' N + 1 edges (a sample's: its bins)."""
+    """Each row's cell along one axis, and the cells' N + 1 edges (a sample's: its bins).
+
+    A categorical axis' cells are its values' positions, edges at -0.5, 0.5, ..., N - 0.5.
+    """
     space = plan.space
     scale = axis_scale(plan, axis)
     if space.kind == "grid":
         values = space.axes[space.paths.index(axis)]
         index = np.unravel_index(batch["config_id"], space.shape)[space.paths.index(axis)]
+        if is_categorical(plan, axis):
+            return index, np.arange(len(values) + 1) - 0.5
         return index, _cell_edges(values, scale)
     lo, hi, _ = space.ranges[space.paths.index(axis)]
     v = batch[axis].astype(np.float64)
@@ -98,6 +166,13 @@ def _cells(plan: SweepPlan, batch: dict[str, npt.NDArray[Any]], axis: str) -> tu
     else:
         edges = np.linspace(lo, hi, _BINS + 1)
     return np.clip(np.searchsorted(edges, v, side="right") - 1, 0, _BINS - 1), edges
+
+
+def _labels(plan: SweepPlan, axis: str) -> tuple[str, ...] | None:
+    """A categorical axis' tick labels (its values), None for a continuous one."""
+    if not is_categorical(plan, axis):
+        return None
+    return tuple(value_label(v) for v in plan.space.axes[plan.space.paths.index(axis)])
 
 
 @dataclass(frozen=True)
@@ -113,6 +188,10 @@ class PairGrid:
     minimum: npt.NDArray[np.float64]
     mean: npt.NDArray[np.float64]
     maximum: npt.NDArray[np.float64]
+    #: A categorical axis' labels, one per cell (its cells centred on 0, 1, ...); None: the
+    #: axis is continuous, its edges in the axis' units.
+    x_labels: tuple[str, ...] | None = None
+    y_labels: tuple[str, ...] | None = None
 
 
 def pair_grid(plan: SweepPlan, results: Path, metric: str, x: str, y: str) -> PairGrid:
@@ -138,13 +217,22 @@ def pair_grid(plan: SweepPlan, results: Path, metric: str, x: str, y: str) -> Pa
         mean = np.where(count > 0, total / np.maximum(count, 1), np.nan)
     lo[count == 0] = np.nan
     hi[count == 0] = np.nan
-    scales = axis_scale(plan, x), axis_scale(plan, y)
-    return PairGrid(x, y, np.asarray(xl), np.asarray(yl), *scales, lo, mean, hi)
+    xs, ys = (("linear" if is_categorical(plan, a) else axis_scale(plan, a)) for a in (x, y))
+    return PairGrid(x, y, np.asarray(xl), np.asarray(yl), xs, ys, lo, mean, hi,
+                    _labels(plan, x), _labels(plan, y))  # fmt: skip
 
 
 @dataclass(frozen=True)
 class Agreement:
-    """How a metric agrees with another over a subsample: Spearman's rho, and the worst rows."""
+    """How a metric agrees with another over a subsample, on ranks oriented high = worse.
+
+    ``rho`` is Spearman's rank correlation of the oriented values: +1 when the two order the
+    configurations the same way from fine to worst, whichever way each points. ``worst`` are
+    the configurations whose oriented ranks differ most (only those that differ), with their
+    parameters; ``gaps`` their rank differences as fractions of the configurations. A tied
+    value holds every rank its ties span, so the difference is the gap between the two ranges
+    (0 where they overlap).
+    """
 
     metric: str
     other: str
@@ -152,16 +240,37 @@ class Agreement:
     rows: int
     sample: dict[str, npt.NDArray[Any]]
     worst: list[dict[str, Any]]
+    gaps: list[float]
+    metric_higher_is: str
+    other_higher_is: str
 
 
-def agreement(plan: SweepPlan, results: Path, metric: str, others: Sequence[str],
-              *, worst: int = 10) -> list[Agreement]:  # fmt: skip
+def agreement(
+    plan: SweepPlan,
+    results: Path,
+    metric: str,
+    others: Sequence[str],
+    *,
+    directions: Mapping[str, str | None],
+    worst: int = 10,
+) -> list[Agreement]:
     """``metric`` against each of ``others``: rank correlations and the largest disagreements.
 
-    The disagreements are the configurations whose ranks differ most, with their parameters.
+    Parameters
+    ----------
+    directions : mapping of str to {"better", "worse"} or None
+        Which way each output points (:func:`~flickervideo.sweep.directions.output_directions`);
+        values are negated where higher is better, so that high = worse for both. Outputs
+        without a direction are left out.
+    worst : int
+        The most disagreements listed.
     """
     from scipy.stats import rankdata, spearmanr  # heavy: loaded on first use
 
+    others = [o for o in others if directions.get(o) is not None]
+    if directions.get(metric) is None or not others:
+        return []
+    sign = {c: -1.0 if directions[c] == "better" else 1.0 for c in [metric, *others]}
     step = max(plan.n // AGREEMENT_ROWS, 1)
     cols = list(dict.fromkeys(["config_id", metric, *others, *plan.space.paths]))
     parts: dict[str, list[Any]] = {c: [] for c in cols}
@@ -174,13 +283,23 @@ def agreement(plan: SweepPlan, results: Path, metric: str, others: Sequence[str]
     for other in others:
         a, b = data[metric].astype(np.float64), data[other].astype(np.float64)
         ok = np.isfinite(a) & np.isfinite(b)
+        gaps = np.array([])
+        order = np.array([], dtype=int)
         if ok.sum() < 3 or np.ptp(a[ok]) == 0 or np.ptp(b[ok]) == 0:
             rho = float("nan")
-            order = np.array([], dtype=int)
         else:
-            rho = float(spearmanr(a[ok], b[ok]).statistic)
-            ra, rb = rankdata(a[ok]) / ok.sum(), rankdata(b[ok]) / ok.sum()
-            order = np.flatnonzero(ok)[np.argsort(-np.abs(ra - rb), kind="stable")[:worst]]
+            oa, ob = sign[metric] * a[ok], sign[other] * b[ok]
+            rho = float(spearmanr(oa, ob).statistic)
+            # a tied value holds every rank its ties span: two metrics that both put a
+            # configuration among their tied best (MMP 1 for most) do not disagree about it
+            lo_a, hi_a = rankdata(oa, method="min"), rankdata(oa, method="max")
+            lo_b, hi_b = rankdata(ob, method="min"), rankdata(ob, method="max")
+            gap = np.maximum.reduce([lo_a - hi_b, lo_b - hi_a, np.zeros(ok.sum())]) / ok.sum()
+            top = np.argsort(-gap, kind="stable")[:worst]
+            top = top[gap[top] > 0]  # where they agree there is nothing to list
+            order, gaps = np.flatnonzero(ok)[top], gap[top]
         rows = [{c: data[c][i].item() for c in cols} for i in order]
-        out.append(Agreement(metric, other, rho, int(ok.sum()), {metric: a, other: b}, rows))
+        out.append(Agreement(metric, other, rho, int(ok.sum()), {metric: a, other: b}, rows,
+                             [float(g) for g in gaps], str(directions[metric]),
+                             str(directions[other])))  # fmt: skip
     return out

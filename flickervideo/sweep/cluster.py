@@ -1,23 +1,26 @@
 """Chunks of work on Dask: a local cluster or an existing scheduler, a bounded number in flight.
 
-Exports :data:`WORKER_ENVIRON`, :func:`chunk_ranges`, :func:`open_partial`,
-:func:`choose_engine`, :func:`map_chunks`, :func:`write_part`, :func:`write_parts` and
+Exports :data:`WORKER_ENVIRON`, :class:`Engine`, :func:`chunk_ranges`, :func:`open_partial`,
+:func:`open_engine`, :func:`map_chunks`, :func:`write_part`, :func:`write_parts` and
 :func:`publish_partial`, shared by
 sweeps (a chunk of configurations evaluated) and datasets (a chunk of configurations rendered).
 A run is built in a partial folder beside its target, stamped with what it was made from so
-that ``resume`` continues only the same run. Results are yielded as chunks finish, so the
-client writes each as its Parquet part (atomically: a part is whole or absent) and memory holds
-a few chunks whatever the run's size.
+that ``resume`` continues only the same run. The engine starts (a cluster, timed and announced,
+since it takes seconds) before the first chunk is asked for. Results are yielded as chunks
+finish, so the client writes each as its Parquet part (atomically: a part is whole or absent)
+and memory holds a few chunks whatever the run's size.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
 import time
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,9 +32,10 @@ from ..io.provenance import write_json
 __all__ = [
     "WORKER_ENVIRON",
     "Chunk",
-    "choose_engine",
+    "Engine",
     "chunk_ranges",
     "map_chunks",
+    "open_engine",
     "open_partial",
     "publish_partial",
     "write_part",
@@ -126,7 +130,17 @@ def publish_partial(
         raise
 
 
-def choose_engine(
+@dataclass(frozen=True)
+class Engine:
+    """Where a run's chunks go: its name for the record, the results' stream, its start time."""
+
+    name: str
+    stream: Iterator[tuple[int, int, Any]]
+    start_s: float | None  # seconds to start the cluster or reach the scheduler; None: here
+
+
+@contextlib.contextmanager
+def open_engine(
     fn: Callable[..., Any],
     todo: Sequence[Chunk],
     *,
@@ -136,20 +150,35 @@ def choose_engine(
     workers: int | None,
     scheduler: str | None,
     prefix: str = "chunk",
-) -> tuple[str, Iterator[tuple[int, int, Any]]]:
-    """Where the chunks run, named for the run's record, and the stream of their results.
+    starting: Callable[[str], None] | None = None,
+) -> Iterator[Engine]:
+    """Start where the chunks run; yield it with the stream of their results; close it on exit.
 
     A ``scheduler``'s cluster; this process (``in_process(todo)``) for one worker or one
-    chunk; else a local cluster of ``workers`` processes (default: the cores).
+    chunk; else a local cluster of ``workers`` processes (default: the cores). Before a cluster
+    is started or reached, ``starting`` is told what is being done ("starting a local Dask
+    cluster of 2 processes").
     """
     n_workers = workers or os.cpu_count() or 1
+    if scheduler is None and (n_workers == 1 or len(todo) <= 1):
+        yield Engine("in-process", in_process(todo), None)
+        return
     if scheduler is not None:
-        stream = map_chunks(fn, todo, head=head, tail=tail, scheduler=scheduler, prefix=prefix)
-        return f"dask scheduler {scheduler}", stream
-    if n_workers == 1 or len(todo) <= 1:
-        return "in-process", in_process(todo)
-    stream = map_chunks(fn, todo, head=head, tail=tail, workers=n_workers, prefix=prefix)
-    return f"local dask cluster of {n_workers} processes", stream
+        name, what = f"dask scheduler {scheduler}", f"connecting to the Dask scheduler {scheduler}"
+    else:
+        name = f"local dask cluster of {n_workers} processes"
+        what = f"starting a local Dask cluster of {n_workers} processes"
+    if starting is not None:
+        starting(what)
+    t = time.perf_counter()
+    client, cluster = _client(n_workers, scheduler)
+    try:
+        stream = map_chunks(fn, todo, client=client, head=head, tail=tail, prefix=prefix)
+        yield Engine(name, stream, time.perf_counter() - t)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def write_parts(
@@ -229,10 +258,9 @@ def map_chunks(
     fn: Callable[..., Any],
     chunks: Sequence[tuple[int, int, int]],
     *,
+    client: Any,
     head: Sequence[Any] = (),
     tail: Sequence[Any] = (),
-    workers: int = 0,
-    scheduler: str | None = None,
     prefix: str = "chunk",
 ) -> Iterator[tuple[int, int, Any]]:
     """Run ``fn(*head, start, stop, *tail)`` for every chunk on Dask; yield as they finish.
@@ -243,12 +271,10 @@ def map_chunks(
         Importable by the workers (a module-level function).
     chunks : sequence of (index, start, stop)
         The chunks, ids ``start .. stop - 1``.
+    client : dask.distributed.Client
+        The cluster's client (:func:`open_engine` starts and closes it).
     head, tail : sequence
         Arguments before and after the chunk's ids.
-    workers : int
-        Processes of a new local cluster (ignored with ``scheduler``).
-    scheduler : str, optional
-        An existing scheduler's address (``tcp://HOST:PORT``).
     prefix : str
         The tasks' key prefix (keys are unique to this call: another run on the same scheduler
         has chunks 0, 1, ... too).
@@ -260,27 +286,21 @@ def map_chunks(
     """
     from dask.distributed import as_completed
 
-    client, cluster = _client(workers, scheduler)
-    try:
-        n_workers = max(len(client.scheduler_info()["workers"]), 1)
-        pending = list(reversed(chunks))
-        size = {i: e - s for i, s, e in chunks}
-        run = uuid.uuid4().hex
-        futures = as_completed()
+    n_workers = max(len(client.scheduler_info()["workers"]), 1)
+    pending = list(reversed(chunks))
+    size = {i: e - s for i, s, e in chunks}
+    run = uuid.uuid4().hex
+    futures = as_completed()
 
-        def submit() -> None:
-            i, s, e = pending.pop()
-            key = f"{prefix}-{run}-{i}"
-            futures.add(client.submit(fn, *head, s, e, *tail, key=key, pure=False))
+    def submit() -> None:
+        i, s, e = pending.pop()
+        key = f"{prefix}-{run}-{i}"
+        futures.add(client.submit(fn, *head, s, e, *tail, key=key, pure=False))
 
-        for _ in range(min(2 * n_workers, len(pending))):
+    for _ in range(min(2 * n_workers, len(pending))):
+        submit()
+    for fut in futures:
+        i = int(fut.key.rsplit("-", 1)[1])
+        yield i, size[i], fut.result()
+        if pending:
             submit()
-        for fut in futures:
-            i = int(fut.key.rsplit("-", 1)[1])
-            yield i, size[i], fut.result()
-            if pending:
-                submit()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()

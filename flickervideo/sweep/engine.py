@@ -39,7 +39,7 @@ from .looped import looped_light
 from .phase import phase_columns
 from .pixel import Batch, hdr_offsets, reference_signal, saturation_level, series
 from .space import Space, set_path, space_of
-from .spec import SweepFile
+from .spec import SweepFile, metric_spec
 
 __all__ = ["BATCH", "ChunkResult", "SweepPlan", "evaluate_chunk", "plan_sweep"]
 
@@ -75,11 +75,14 @@ def plan_sweep(sweep: SweepFile) -> SweepPlan:
     space = space_of(sweep)
     check_values(sweep, space)
     metrics = []
-    for i, name in enumerate(sweep.metrics):
+    for i, item in enumerate(sweep.metrics):
+        name, higher_is = metric_spec(item)
+        where = f"metrics[{i}]" if isinstance(item, str) else f"metrics[{i}].metric"
         try:
-            metrics.append(get_metric(name))
+            metric = get_metric(name)
         except ParameterError as exc:
-            raise _at(f"metrics[{i}]", str(exc)) from None
+            raise _at(where, str(exc)) from None
+        metrics.append(metric if higher_is is None else metric.oriented(higher_is))
     if sweep.pixel.hdr is not None:
         fws = [e.full_well or sweep.pixel.full_well for e in sweep.pixel.hdr.exposures]
         if len(fws) > 1 and not all(np.isfinite(fws)):

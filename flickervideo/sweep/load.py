@@ -27,7 +27,7 @@ from ..scene.schema import tidy_schema
 from ..scene.yaml_source import Where, check_document, parse_path, read_yaml
 from .engine import SweepPlan, plan_sweep
 from .space import AxisError
-from .spec import SweepFile
+from .spec import MetricEntry, SweepFile, metric_spec
 
 __all__ = [
     "SHIPPED",
@@ -64,7 +64,8 @@ def load_sweep(path: str | os.PathLike[str], *, extra_metrics: Sequence[str] = (
     if not extra_metrics:
         return plan
     extra = [absolute_metric(m, Path.cwd()) for m in extra_metrics]
-    metrics = [*plan.sweep.metrics, *(m for m in extra if m not in plan.sweep.metrics)]
+    named = {metric_spec(m)[0] for m in plan.sweep.metrics}
+    metrics = [*plan.sweep.metrics, *(m for m in extra if m not in named)]
     try:
         return plan_sweep(plan.sweep.model_copy(update={"metrics": metrics}))
     except ParameterError as exc:
@@ -93,7 +94,7 @@ def _plan(
         raise validation_message(exc, where) from None
     if sweep.name is None:
         sweep = sweep.model_copy(update={"name": default_name})
-    metrics = [absolute_metric(m, Path(base or ".")) for m in sweep.metrics]
+    metrics = [_absolute_item(m, Path(base or ".")) for m in sweep.metrics]
     if metrics != sweep.metrics:
         sweep = sweep.model_copy(update={"metrics": metrics})
     light = sweep.light.model_dump(exclude_none=True)
@@ -138,6 +139,13 @@ def absolute_metric(metric: str, base: Path) -> str:
     if sep and (module.endswith(".py") or "/" in module or "\\" in module):
         return f"{(base / module).resolve()}:{func}"
     return metric
+
+
+def _absolute_item(item: str | MetricEntry, base: Path) -> str | MetricEntry:
+    """A ``metrics:`` item with its plug-in's path made absolute (:func:`absolute_metric`)."""
+    if isinstance(item, str):
+        return absolute_metric(item, base)
+    return item.model_copy(update={"metric": absolute_metric(item.metric, base)})
 
 
 def _has_csv(spec: Any) -> bool:

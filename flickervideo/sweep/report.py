@@ -1,52 +1,63 @@
 """A sweep's figures and ``summary.md``: maps of every metric, and the metric test report.
 
-Exports :func:`write_report`. Into ``figures/``:
+Exports :func:`report_contents`, :class:`Contents`, :func:`write_report` and
+:func:`user_outputs`. Into ``figures/`` (drawn by :mod:`~flickervideo.sweep.figures`):
 
-- for a grid of one numeric axis, a line plot of every metric over it;
-- for each pair of axes (a grid's numeric axes, or a sample's ranges, binned), a heat map of
-  every metric with the other axes reduced by their minimum, mean and maximum (three panels,
-  named on the figure);
-- for every metric that is not a built-in, its agreement with FMI, FDI and each MMP: hexbin
-  scatter plots with Spearman's rank correlation, and, in ``summary.md``, the configurations
-  where the two disagree most, with their parameters.
+- for a grid of one axis, a line plot of every metric over it;
+- for each pair of axes (a grid's axes of two values or more, or a sample's ranges, binned), a
+  heat map of every metric with the other axes reduced by their minimum, mean and maximum
+  (three panels, named on the figure);
+- for every metric that is not a built-in and has a direction, its agreement with FMI, FDI and
+  each MMP: hexbin scatter plots with Spearman's rank correlation of the ranks oriented by each
+  metric's direction (high = worse for both), and, in ``summary.md``, the configurations where
+  the two disagree most, with their parameters.
 
-This metric test report is what the seed paper did by hand for three metrics.
+A metric that is constant over the sweep (``saturated`` in a sweep that never clips) has no
+figure: ``summary.md`` says its value in one line. ``summary.md`` also states where the run's
+time went (:class:`~flickervideo.sweep.clock.RunTiming`), as ``sweep.json`` and the command's
+closing line do. This metric test report is what the seed paper did by hand for three metrics.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from .aggregate import (
     REFERENCE_OUTPUTS,
     Agreement,
+    Stats,
     agreement,
-    axis_scale,
     metric_columns,
-    overall,
     pair_grid,
+    statistics,
+    value_label,
 )
+from .clock import RunTiming
+from .directions import output_directions
 from .engine import SweepPlan
+from .figures import ORIENTATION, agreement_figure, line_figure, map_figure
+from .spec import metric_spec
 
-__all__ = ["user_outputs", "write_report"]
+__all__ = ["BUILTIN_OUTPUTS", "Contents", "report_contents", "user_outputs", "write_report"]
 
 _MAX_PAIRS = 6
 #: Outputs of the built-in metrics besides the reference ones.
 BUILTIN_OUTPUTS = ("saturated", "percent_flicker", "apparent_frequency", "dominant_frequency",
                    "x_min_any_phase", "x_max_any_phase")  # fmt: skip
+_Phase = Callable[[str, int, str], None]
 
 
-def _numeric_axes(plan: SweepPlan) -> list[str]:
+def _axes(plan: SweepPlan) -> list[str]:
+    """The axes the figures are drawn over: a grid's of two values or more, a sample's all."""
     space = plan.space
     if space.kind != "grid":
         return list(space.paths)
-    return [
-        p for p, a in zip(space.paths, space.axes, strict=True) if a.dtype != object and len(a) > 1
-    ]
+    return [p for p, a in zip(space.paths, space.axes, strict=True) if len(a) > 1]
 
 
 def user_outputs(columns: list[str]) -> list[str]:
@@ -57,120 +68,117 @@ def user_outputs(columns: list[str]) -> list[str]:
     ]
 
 
-def _line_figure(plan: SweepPlan, results: Path, axis: str, metrics: list[str]) -> Any:
-    import pyarrow.dataset as ds
-    from matplotlib.figure import Figure
+@dataclass(frozen=True)
+class Contents:
+    """What a sweep's report holds, before any figure is drawn.
 
-    table = ds.dataset(results, format="parquet").to_table(columns=[axis, *metrics])
-    x = table.column(axis).to_numpy()
-    order = np.argsort(x, kind="stable")
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    ax = fig.subplots()
-    for m in metrics:
-        ax.plot(x[order], table.column(m).to_numpy().astype(float)[order], label=m, lw=1.0)
-    ax.set_xscale(axis_scale(plan, axis))
-    ax.set_xlabel(axis)
-    ax.set_ylabel("metric (fraction)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize="small")
-    ax.set_title(f"{plan.sweep.name}: metrics over {axis}", fontsize="medium")
-    return fig
+    ``figures`` are (file name, function drawing the matplotlib figure), in order, so that
+    their number is known before the first is drawn.
+    """
+
+    stats: dict[str, Stats]
+    directions: dict[str, str | None]
+    tests: list[list[Agreement]]
+    figures: list[tuple[str, Callable[[], Any]]]
 
 
-def _map_figure(grid: Any, metric: str, reduced: str | None) -> Any:
-    """Three panels (min, mean, max over ``reduced``: what each cell spans), or one."""
-    from matplotlib.figure import Figure
-
-    if reduced is None:
-        panels = [("each configuration", grid.mean)]
-    else:
-        stats = (("minimum", grid.minimum), ("mean", grid.mean), ("maximum", grid.maximum))
-        panels = [(f"{name} {reduced}", data) for name, data in stats]
-    fig = Figure(figsize=(4.4 * len(panels) + 1, 4.2), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(panels), sharey=True))
-    lo = np.nanmin(grid.minimum) if np.isfinite(grid.minimum).any() else 0.0
-    hi = np.nanmax(grid.maximum) if np.isfinite(grid.maximum).any() else 1.0
-    for ax, (name, data) in zip(axes, panels, strict=True):
-        top = hi if hi > lo else lo + 1
-        mesh = ax.pcolormesh(grid.x_edges, grid.y_edges, data, vmin=lo, vmax=top,
-                             cmap="viridis", shading="flat")  # fmt: skip
-        ax.set_xscale(grid.x_scale)
-        ax.set_yscale(grid.y_scale)
-        ax.set_title(name, fontsize="small")
-        ax.set_xlabel(grid.x)
-    axes[0].set_ylabel(grid.y)
-    fig.colorbar(mesh, ax=axes, label=metric)
-    fig.suptitle(f"{metric} over {grid.x} and {grid.y}", fontsize="medium")
-    return fig
-
-
-def _agreement_figure(items: list[Agreement]) -> Any:
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(4.2 * len(items), 4.0), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(items)))
-    for ax, a in zip(axes, items, strict=True):
-        x, y = a.sample[a.other], a.sample[a.metric]
-        ok = np.isfinite(x) & np.isfinite(y)
-        if ok.any():
-            ax.hexbin(x[ok], y[ok], gridsize=40, bins="log", mincnt=1, cmap="viridis")
-        ax.set_xlabel(a.other)
-        ax.set_ylabel(a.metric)
-        ax.set_title(f"Spearman rho {a.rho:.3f} ({a.rows} configurations)", fontsize="small")
-    return fig
-
-
-def write_report(plan: SweepPlan, folder: Path) -> list[str]:
-    """Write ``figures/`` and ``summary.md`` of the sweep whose results are in ``folder``."""
+def report_contents(plan: SweepPlan, folder: Path) -> Contents:
+    """The statistics, directions, metric tests and figures of the sweep in ``folder``."""
     results = folder / "results"
-    figures = folder / "figures"
-    figures.mkdir(exist_ok=True)
     metrics = metric_columns(plan, results)
-    written: list[str] = []
-
-    def save(fig: Any, name: str) -> None:
-        fig.savefig(figures / name, dpi=100)
-        written.append(f"figures/{name}")
-
-    axes = _numeric_axes(plan)
-    if plan.space.kind == "grid" and len(plan.space.paths) == 1 and axes:
-        save(_line_figure(plan, results, axes[0], metrics), f"metrics_over_{axes[0]}.png")
+    stats = statistics(results, metrics)
+    directions = output_directions(plan)
+    drawn = [m for m in metrics if stats[m].finite and not stats[m].constant]
+    figures: list[tuple[str, Callable[[], Any]]] = []
+    axes = _axes(plan)
+    if plan.space.kind == "grid" and len(plan.space.paths) == 1 and axes and drawn:
+        draw = functools.partial(line_figure, plan, results, axes[0], drawn)
+        figures.append((f"metrics_over_{axes[0]}.png", draw))
     more = len(plan.space.paths) > 2
     reduced = "over the other axes" if more else None
     if plan.space.kind != "grid":
         reduced = "in each bin" + (" and over the other axes" if more else "")
     for x, y in list(itertools.combinations(axes, 2))[:_MAX_PAIRS]:
-        for m in metrics:
-            grid = pair_grid(plan, results, m, x, y)
-            save(_map_figure(grid, m, reduced), f"map_{m}_{x}_{y}.png")
+        for m in drawn:
+            draw = functools.partial(_map, plan, results, m, x, y, reduced)
+            figures.append((f"map_{m}_{x}_{y}.png", draw))
     tests = []
     for u in user_outputs(metrics):
         others = [o for o in REFERENCE_OUTPUTS if o in metrics]
-        items = agreement(plan, results, u, others)
+        items = agreement(plan, results, u, others, directions=directions)
         if items:
-            save(_agreement_figure(items), f"agreement_{u}.png")
+            figures.append((f"agreement_{u}.png", functools.partial(agreement_figure, items)))
             tests.append(items)
-    text = _summary(plan, overall(results, metrics), tests, written)
+    return Contents(stats, directions, tests, figures)
+
+
+def _map(plan: SweepPlan, results: Path, m: str, x: str, y: str, reduced: str | None) -> Any:
+    return map_figure(pair_grid(plan, results, m, x, y), m, reduced)
+
+
+def write_report(
+    plan: SweepPlan,
+    folder: Path,
+    *,
+    timing: RunTiming | None = None,
+    phase: _Phase | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> list[str]:
+    """Write ``figures/`` and ``summary.md`` of the sweep whose results are in ``folder``.
+
+    Parameters
+    ----------
+    timing : RunTiming, optional
+        The run's times; stopped here (:meth:`~flickervideo.sweep.clock.RunTiming.finish`)
+        once the figures are drawn, and stated in the summary.
+    phase, progress : callable, optional
+        As :func:`~flickervideo.sweep.run_sweep`'s: ``phase("summarising the results", 0,
+        "")``, then ``phase("drawing the report", figures, "figure")`` and ``progress(0)``,
+        ``progress(1)`` per figure drawn.
+
+    Returns
+    -------
+    list of str
+        The files written, relative to ``folder``.
+    """
+    if phase is not None:
+        phase("summarising the results", 0, "")
+    contents = report_contents(plan, folder)
+    figures = folder / "figures"
+    figures.mkdir(exist_ok=True)
+    if phase is not None:
+        phase("drawing the report", len(contents.figures), "figure")
+    if progress is not None:
+        progress(0)  # nothing drawn before (the runs' first call: what an earlier run did)
+    written: list[str] = []
+    for name, draw in contents.figures:
+        draw().savefig(figures / name, dpi=100)
+        written.append(f"figures/{name}")
+        if progress is not None:
+            progress(1)
+    if timing is not None:
+        timing.finish()
+    text = _summary(plan, contents, written, timing)
     (folder / "summary.md").write_text(text, encoding="utf-8")
     return [*written, "summary.md"]
 
 
-def _summary(plan: SweepPlan, stats: dict[str, Any], tests: list[list[Agreement]],
-             figures: list[str]) -> str:  # fmt: skip
+def _summary(
+    plan: SweepPlan, contents: Contents, figures: list[str], timing: RunTiming | None
+) -> str:
     s = plan.sweep
+    named = ", ".join(_metric_name(m) for m in s.metrics)
     lines = [f"# Sweep {s.name}: summary\n"]
     if s.description:
         lines.append(f"{s.description}\n")
     lines.append(
         f"{plan.n} configurations ({plan.space.kind} over {', '.join(plan.space.paths)}); light "
-        f"{s.light.kind}; {s.camera.frames} frames; metrics {', '.join(s.metrics)}.\n"
+        f"{s.light.kind}; {s.camera.frames} frames; metrics {named}.\n"
     )
-    lines += ["## Metrics over all configurations\n", "| output | min | mean | max |",
-              "| --- | --- | --- | --- |"]  # fmt: skip
-    for name, (lo, mean, hi) in stats.items():
-        lines.append(f"| {name} | {lo:.4g} | {mean:.4g} | {hi:.4g} |")
-    lines.append("")
-    for items in tests:
+    if timing is not None:
+        lines.append(f"Time: {timing.text()}.\n")
+    lines += _metrics_table(contents)
+    for items in contents.tests:
         lines += _test_section(plan, items)
     lines.append("## Files\n")
     lines.append("- `results/`: Parquet, one row per configuration.")
@@ -178,23 +186,59 @@ def _summary(plan: SweepPlan, stats: dict[str, Any], tests: list[list[Agreement]
     return "\n".join(lines) + "\n"
 
 
+def _metric_name(item: Any) -> str:
+    name, higher_is = metric_spec(item)
+    return name if higher_is is None else f"{name} (higher is {higher_is})"
+
+
+def _metrics_table(contents: Contents) -> list[str]:
+    """The range of every output, then one line per output that no figure shows."""
+    lines = ["## Metrics over all configurations\n", "| output | higher is | min | mean | max |",
+             "| --- | --- | --- | --- | --- |"]  # fmt: skip
+    for name, st in contents.stats.items():
+        way = contents.directions.get(name) or "-"
+        lines.append(f"| {name} | {way} | {st.minimum:.4g} | {st.mean:.4g} | {st.maximum:.4g} |")
+    lines.append("")
+    notes = _notes(contents)
+    if notes:
+        lines += [*notes, ""]
+    return lines
+
+
+def _notes(contents: Contents) -> list[str]:
+    """Lines about outputs the figures leave out: constant ones, ones never defined."""
+    lines = []
+    for name, st in contents.stats.items():
+        if st.constant:
+            lines.append(f"- {name}: {value_label(st.minimum)} in every configuration (no figure)")
+        elif not st.finite:
+            lines.append(f"- {name}: no value (NaN) in any configuration (no figure)")
+    return lines
+
+
 def _test_section(plan: SweepPlan, items: list[Agreement]) -> list[str]:
-    u = items[0].metric
+    u, way = items[0].metric, items[0].metric_higher_is
     lines = [f"## Metric test: {u}\n",
-             f"Rank agreement with the built-in metrics (Spearman's rho over {items[0].rows} "
-             "configurations; 1: the same order, 0: unrelated, -1: reversed):\n",
-             "| against | rho |", "| --- | --- |"]  # fmt: skip
-    lines += [f"| {a.other} | {a.rho:.3f} |" for a in items]
+             f"{u}: higher is {way}. Rank agreement with the built-in metrics over "
+             f"{items[0].rows} configurations ({ORIENTATION}):\n",
+             "| against | higher is | rho |", "| --- | --- | --- |"]  # fmt: skip
+    lines += [f"| {a.other} | {a.other_higher_is} | {a.rho:+.3f} |" for a in items]
     lines.append("")
     for a in items:
         if not a.worst:
+            if a.rho == a.rho:  # not NaN: there were ranks to compare
+                lines.append(f"{u} and {a.other} rank every configuration alike.\n")
             continue
-        lines.append(f"Where {u} and {a.other} disagree most (largest difference of ranks):\n")
+        lines.append(
+            f"Where {u} and {a.other} disagree most (the largest differences of their oriented "
+            "ranks: one calls the configuration much worse than the other does; the difference "
+            "as a fraction of the configurations):\n"
+        )
         cols = ["config_id", *plan.space.paths, u, a.other]
-        lines.append("| " + " | ".join(cols) + " |")
-        lines.append("|" + " --- |" * len(cols))
-        for row in a.worst:
-            lines.append("| " + " | ".join(_fmt(row[c]) for c in cols) + " |")
+        lines.append("| " + " | ".join([*cols, "rank difference"]) + " |")
+        lines.append("|" + " --- |" * (len(cols) + 1))
+        for row, gap in zip(a.worst, a.gaps, strict=True):
+            lines.append("| " + " | ".join([*(_fmt(row[c]) for c in cols), f"{gap:.3f}"]) + " |")
         lines.append("")
     return lines
 

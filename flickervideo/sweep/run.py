@@ -21,6 +21,7 @@ import hashlib
 import json
 import os
 import shutil
+import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,17 +32,18 @@ import numpy as np
 from ..errors import InputError, ParameterError
 from ..io.outdir import OutputKind, check_target, no_space, reserve
 from ..io.provenance import provenance
+from .clock import RunTiming
 from .cluster import (
     Chunk,
-    choose_engine,
     chunk_ranges,
+    open_engine,
     open_partial,
     publish_partial,
     write_parts,
 )
 from .engine import SweepPlan, evaluate_chunk, plan_payload
 
-__all__ = ["MARKER", "OUTPUT", "SweepResult", "run_sweep"]
+__all__ = ["MARKER", "OUTPUT", "PhaseCallback", "SweepResult", "run_sweep"]
 
 #: The file that marks a folder as a sweep.
 MARKER = "sweep.json"
@@ -59,15 +61,21 @@ _PARTIAL = "sweep-partial"
 _MAX_CONFIGS = 50_000_000
 
 
+#: ``phase(what, total, unit)``: a phase of a run begins (``total`` items of ``unit``, then
+#: counted by ``progress``; 0 for a phase without items, such as starting the cluster).
+PhaseCallback = Callable[[str, int, str], None]
+
+
 @dataclass(frozen=True)
 class SweepResult:
-    """What :func:`run_sweep` wrote: the folder, the number of configurations, the time."""
+    """What :func:`run_sweep` wrote: the folder, the number of configurations, the times."""
 
     folder: Path
     n: int
-    seconds: float
+    seconds: float  # in all (:attr:`RunTiming.total_s`)
     engine: str
     evaluated: int = 0  # configurations evaluated by this run (fewer when resumed)
+    timing: RunTiming | None = None
 
 
 def _table(columns: dict[str, Any]) -> Any:
@@ -159,8 +167,9 @@ def run_sweep(
     overwrite: bool = False,
     yes: bool = False,
     progress: Callable[[int], None] | None = None,
+    phase: PhaseCallback | None = None,
     command: list[str] | None = None,
-    report: Callable[[SweepPlan, Path], list[str]] | None = None,
+    report: Callable[..., list[str]] | None = None,
 ) -> SweepResult:
     """Run a sweep into ``out_dir``: results, ``sweep.json`` and, with ``report``, its figures.
 
@@ -181,10 +190,17 @@ def run_sweep(
     progress : callable, optional
         Called first with the number of configurations an earlier, killed run finished (0 for
         a fresh sweep), then with that of each chunk as it finishes.
+    phase : callable, optional
+        ``phase(what, total, unit)`` as each phase begins: starting a cluster (``total`` 0),
+        ``"evaluating"`` (the configurations, counted by ``progress``).
     report : callable, optional
-        ``report(plan, folder)`` writes the figures and ``summary.md`` into the folder before
-        it is moved into place, and returns the files it wrote.
+        ``report(plan, folder, timing=timing)`` writes the figures and ``summary.md`` into the
+        folder before it is moved into place, and returns the files it wrote; ``timing`` (a
+        :class:`~flickervideo.sweep.clock.RunTiming`) is stopped by it before the summary is
+        written (:meth:`~flickervideo.sweep.clock.RunTiming.finish`), so the summary can state
+        it.
     """
+    timing = RunTiming(items=plan.n)
     if workers is not None and workers < 1:  # 0 would mean all cores, -1 a cluster of none
         raise ParameterError(f"workers must be >= 1, got {workers}")
     target = Path(out_dir)
@@ -193,34 +209,46 @@ def run_sweep(
     with reserve(target) as real:
         partial, chunks = _start(plan, target, real, resume=resume, overwrite=overwrite)
         try:
-            seconds, engine, evaluated = _evaluate(
-                plan, partial, chunks, workers, scheduler, progress
-            )
-            files = [] if report is None else report(plan, partial)
+            engine = _evaluate(plan, partial, chunks, workers, scheduler, progress, phase, timing)
+            timing.report_started = time.perf_counter()
+            files = [] if report is None else report(plan, partial, timing=timing)
         except BaseException as exc:
             _keep_or_remove(partial, exc, target)
             raise
-        record = {
-            "kind": "flickervideo sweep",
-            "sweep": plan.sweep.model_dump(mode="json"),
-            "configurations": plan.n,
-            "space": plan.space.kind,
-            "axes": list(plan.space.paths),
-            "chunking": {"chunk_size": plan.sweep.chunk_size, "chunks": len(chunks)},
-            "engine": engine,
-            "seconds": seconds,
-            "results": "results/: Parquet, one row per configuration (pandas.read_parquet)",
-            "files": files,
-            **provenance(command=command),
-        }
         publish_partial(
             partial,
             real,
             marker=MARKER,
-            record=record,
+            record=_record(plan, len(chunks), engine, timing.finish(), files, command),
             on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
         )
-    return SweepResult(target, plan.n, seconds, engine, evaluated)
+    assert timing.total_s is not None
+    return SweepResult(target, plan.n, timing.total_s, engine, timing.done, timing)
+
+
+def _record(
+    plan: SweepPlan,
+    chunks: int,
+    engine: str,
+    timing: RunTiming,
+    files: list[str],
+    command: list[str] | None,
+) -> dict[str, Any]:
+    """The content of ``sweep.json``: the resolved file, the chunking, engine, times, versions."""
+    return {
+        "kind": "flickervideo sweep",
+        "sweep": plan.sweep.model_dump(mode="json"),
+        "configurations": plan.n,
+        "space": plan.space.kind,
+        "axes": list(plan.space.paths),
+        "chunking": {"chunk_size": plan.sweep.chunk_size, "chunks": chunks},
+        "engine": engine,
+        "seconds": timing.total_s,
+        "timing": timing.record(),
+        "results": "results/: Parquet, one row per configuration (pandas.read_parquet)",
+        "files": files,
+        **provenance(command=command),
+    }
 
 
 def _evaluate(
@@ -230,21 +258,29 @@ def _evaluate(
     workers: int | None,
     scheduler: str | None,
     progress: Callable[[int], None] | None,
-) -> tuple[float, str, int]:
-    """Evaluate the chunks without a part into ``partial``: (seconds, engine, configurations)."""
+    phase: PhaseCallback | None,
+    timing: RunTiming,
+) -> str:
+    """Evaluate the chunks without a part into ``partial``, timed into ``timing``: the engine."""
     results = partial / "results"
     done = _done(results, chunks)  # once: each part's metadata read once, not once per chunk
     todo = [c for c in chunks if c[0] not in done]
-    engine, stream = choose_engine(
+    with open_engine(
         chunk_ipc,
         todo,
         in_process=functools.partial(_in_process, plan),
         head=(plan_payload(plan),),
         workers=workers,
         scheduler=scheduler,
-    )
-    seconds, count = write_parts(stream, results, n=plan.n, todo=todo, progress=progress)
-    return seconds, engine, count
+        starting=None if phase is None else lambda what: phase(what, 0, ""),
+    ) as engine:
+        if phase is not None:
+            phase("evaluating", plan.n, "config")
+        timing.cluster_s = engine.start_s
+        timing.work_s, timing.done = write_parts(
+            engine.stream, results, n=plan.n, todo=todo, progress=progress
+        )
+    return engine.name
 
 
 def _keep_or_remove(partial: Path, exc: BaseException, target: Path) -> None:

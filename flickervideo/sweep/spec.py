@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Self
 from pydantic import ConfigDict, Field, model_validator
 
 from ..metrics.references import MMP_REFERENCES
+from ..metrics.registry import HIGHER_IS
 from ..scene.fields import (
     FilePath,
     Flag,
@@ -42,11 +43,13 @@ __all__ = [
     "ExposureSweepSpec",
     "HDRSweepSpec",
     "MeasureSweepSpec",
+    "MetricEntry",
     "NoiseSpec",
     "PixelSpec",
     "SampleSpec",
     "SpaceFile",
     "SweepFile",
+    "metric_spec",
 ]
 
 #: The metrics of a sweep when its file names none.
@@ -189,6 +192,31 @@ class SampleSpec(Section):
     )
 
 
+class MetricEntry(Section):
+    """A metric of the sweep with its direction stated here (over the metric's own)."""
+
+    metric: FilePath = field("a built-in name or a MODULE:FUNCTION plug-in")
+    higher_is: choice(HIGHER_IS) | None = field(  # type: ignore[valid-type]
+        "which way it points: better or worse (default: what the metric states; a plug-in that "
+        "states nothing: worse)",
+        None,
+    )
+
+
+MetricItem = one_of_shapes(
+    {"name": FilePath, "entry": MetricEntry},
+    lambda v: (
+        "name" if isinstance(v, str) else "entry" if isinstance(v, dict | MetricEntry) else None
+    ),
+    "a metric is a name, MODULE:FUNCTION, or {metric: NAME, higher_is: better | worse}",
+)
+
+
+def metric_spec(item: str | MetricEntry) -> tuple[str, str | None]:
+    """A ``metrics:`` item as (name or MODULE:FUNCTION, the direction it states or None)."""
+    return (item, None) if isinstance(item, str) else (item.metric, item.higher_is)
+
+
 class MeasureSweepSpec(Section):
     """How the metrics compare: thresholds and the on-references of MMP."""
 
@@ -243,8 +271,9 @@ class SweepFile(SpaceFile):
         "a grid: parameter path -> values, C order (the last axis fastest)", None
     )
     sample: SampleSpec | None = field("points in a box instead of a grid", None)
-    metrics: Annotated[list[FilePath], Field(min_length=1)] = field(
-        "metrics: built-in names and MODULE:FUNCTION plug-ins", list(DEFAULT_METRICS)
+    metrics: Annotated[list[MetricItem], Field(min_length=1)] = field(  # type: ignore[valid-type]
+        "metrics: built-in names and MODULE:FUNCTION plug-ins, or {metric, higher_is}",
+        list(DEFAULT_METRICS),
     )
     measure: MeasureSweepSpec = field("thresholds and references", MeasureSweepSpec)
     phase_averaged: Flag = field(

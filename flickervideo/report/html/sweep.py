@@ -2,8 +2,9 @@
 
 Exports :func:`sweep_page`. The sweep is rebuilt from its resolved file (``sweep.json``), the
 tables are computed from ``results/`` as the sweep's own summary does (streamed over the
-parts), and the figures of ``figures/`` are inlined. Every user metric is tested against FMI,
-FDI and each MMP; a sweep of built-ins alone tests FMI against the others.
+parts), and the figures of ``figures/`` are inlined. Every user metric with a direction is
+tested against FMI, FDI and each MMP on ranks oriented by each metric's direction (high = worse
+for both); a sweep of built-ins alone tests FMI against the others.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from typing import Any
 
 from ...errors import FlickerVideoError
 from ...sweep.aggregate import REFERENCE_OUTPUTS, agreement, metric_columns, overall
+from ...sweep.figures import ORIENTATION
+from ...sweep.spec import MetricEntry
 from .page import Page, facts, figure, notes, png_uri, table
 from .sources import read_json
 
@@ -46,11 +49,16 @@ def sweep_page(folder: Path, out: Path) -> str:
             "Metrics over all configurations",
             table(["output", "min", "mean", "max"], rows, table_id="metric-table"),
         )
+        from ...sweep.directions import output_directions
+
+        directions = output_directions(plan)
         users = user_outputs(outputs)
         subjects = users or (["fmi"] if "fmi" in outputs else [])
         for u in subjects:
             others = [o for o in REFERENCE_OUTPUTS if o in outputs and o != u]
-            page.add(f"test-{u}", f"Metric test: {u}", _test(plan, results, u, others))
+            body = _test(plan, results, u, others, directions)
+            if body:
+                page.add(f"test-{u}", f"Metric test: {u}", body)
     figs = sorted((folder / "figures").glob("*.png"))
     page.add(
         "figures",
@@ -77,22 +85,34 @@ def _overview(rec: dict[str, Any]) -> str:
             ),
             ("light", s.get("light", {}).get("kind")),
             ("frames", s.get("camera", {}).get("frames")),
-            ("metrics", ", ".join(s.get("metrics", []))),
+            ("metrics", ", ".join(_metric(m) for m in s.get("metrics", []))),
             ("engine", rec.get("engine")),
-            ("time", f"{rec.get('seconds', 0):.1f} s"),
+            ("time", rec.get("timing", {}).get("text") or f"{rec.get('seconds', 0):.1f} s"),
             ("command", " ".join(rec.get("command") or [])),
         ]
     )
 
 
-def _test(plan: Any, results: Path, metric: str, others: list[str]) -> str:
-    items = agreement(plan, results, metric, others)
+def _metric(item: Any) -> str:
+    """A ``metrics:`` item of the resolved file, as the summary names it."""
+    if isinstance(item, dict):
+        entry = MetricEntry.model_validate(item)
+        return entry.metric + (f" (higher is {entry.higher_is})" if entry.higher_is else "")
+    return str(item)
+
+
+def _test(plan: Any, results: Path, metric: str, others: list[str],
+          directions: dict[str, str | None]) -> str:  # fmt: skip
+    items = agreement(plan, results, metric, others, directions=directions)
+    if not items:
+        return ""
     body = [
         table(
-            ["against", "Spearman rho", "configurations"],
-            [[a.other, a.rho, a.rows] for a in items],
+            ["against", "higher is", "Spearman rho", "configurations"],
+            [[a.other, a.other_higher_is, f"{a.rho:+.3f}", a.rows] for a in items],
             sortable=False,
-            caption="Rank agreement: 1 the same order, 0 unrelated, -1 reversed.",
+            caption=f"{metric}: higher is {items[0].metric_higher_is}. Rank agreement: "
+            f"{ORIENTATION}.",
         )
     ]
     for a in items:
@@ -100,5 +120,12 @@ def _test(plan: Any, results: Path, metric: str, others: list[str]) -> str:
             continue
         cols = ["config_id", *plan.space.paths, metric, a.other]
         body.append(f"<h3>Where {metric} and {a.other} disagree most</h3>")
-        body.append(table(cols, [[row[c] for c in cols] for row in a.worst]))
+        body.append(
+            table(
+                [*cols, "rank difference"],
+                [[*(row[c] for c in cols), gap] for row, gap in zip(a.worst, a.gaps, strict=True)],
+                caption="the largest differences of the oriented ranks, as fractions of the "
+                "configurations",
+            )
+        )
     return "".join(body)

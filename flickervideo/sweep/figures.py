@@ -1,0 +1,138 @@
+"""The figures of a sweep's report, as matplotlib figures: lines, heat maps, agreement plots.
+
+Exports :func:`line_figure`, :func:`map_figure` and :func:`agreement_figure`. Axes are drawn
+as the swept values are: a categorical axis (a list of values, or one or two values:
+:func:`~flickervideo.sweep.aggregate.is_categorical`) has one equal cell, or point, per value,
+ticked with exactly those values; an even axis is continuous (log for a logspace) and spans
+exactly its cells, whose edges are the midpoints of the values. No figure is drawn here of a
+metric that is constant over the sweep (the summary says its value instead).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .aggregate import Agreement, PairGrid, axis_scale, is_categorical, value_label
+from .engine import SweepPlan
+
+__all__ = ["ORIENTATION", "agreement_figure", "line_figure", "map_figure"]
+
+#: How an agreement's rank correlation reads, in every place it is shown.
+ORIENTATION = (
+    "Spearman's rho of the ranks oriented so that high = worse for both metrics: +1 they agree "
+    "which configurations are worse, 0 unrelated, -1 they judge them in reverse"
+)
+_MAX_TICKS = 24  # a categorical axis with more values labels every k-th
+
+
+def _categories(ax: Any, which: str, labels: tuple[str, ...]) -> None:
+    """Tick a categorical axis with its values, one at each cell's centre (0, 1, ...)."""
+    k = -(-len(labels) // _MAX_TICKS)
+    ticks = np.arange(0, len(labels), k)
+    shown = [labels[i] for i in ticks]
+    turn = 45 if which == "x" and sum(map(len, shown)) > 48 else 0
+    if which == "x":
+        ax.set_xticks(ticks, shown, rotation=turn)
+        ax.set_xlim(-0.5, len(labels) - 0.5)
+    else:
+        ax.set_yticks(ticks, shown)
+        ax.set_ylim(-0.5, len(labels) - 0.5)
+
+
+def line_figure(plan: SweepPlan, results: Path, axis: str, metrics: list[str]) -> Any:
+    """Every metric over a one-axis grid (categorical: one point per value, equally spaced)."""
+    import pyarrow.dataset as ds
+    from matplotlib.figure import Figure
+
+    table = ds.dataset(results, format="parquet").to_table(columns=["config_id", *metrics])
+    ids = table.column("config_id").to_numpy()
+    values = plan.space.axes[0]
+    categorical = is_categorical(plan, axis)
+    x = ids if categorical else values[ids].astype(np.float64)  # a 1-axis grid: id = index
+    order = np.argsort(x, kind="stable")
+    fig = Figure(figsize=(8, 4.5), layout="constrained")
+    ax = fig.subplots()
+    for m in metrics:
+        y = table.column(m).to_numpy().astype(float)[order]
+        ax.plot(x[order], y, label=m, lw=1.0, marker="o" if categorical else None, ms=3)
+    if categorical:
+        _categories(ax, "x", tuple(value_label(v) for v in values))
+    else:
+        ax.set_xscale(axis_scale(plan, axis))
+        ax.set_xlim(float(values.min()), float(values.max()))
+    ax.set_xlabel(axis)
+    ax.set_ylabel("metric (fraction)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    ax.set_title(f"{plan.sweep.name}: metrics over {axis}", fontsize="medium")
+    return fig
+
+
+def _map_axes(ax: Any, grid: PairGrid) -> None:
+    """Scales, ranges (exactly the cells' span) and ticks of one heat-map panel."""
+    if grid.x_labels is not None:
+        _categories(ax, "x", grid.x_labels)
+    else:
+        ax.set_xscale(grid.x_scale)
+        ax.set_xlim(float(grid.x_edges[0]), float(grid.x_edges[-1]))
+    if grid.y_labels is not None:
+        _categories(ax, "y", grid.y_labels)
+    else:
+        ax.set_yscale(grid.y_scale)
+        ax.set_ylim(float(grid.y_edges[0]), float(grid.y_edges[-1]))
+
+
+def map_figure(grid: PairGrid, metric: str, reduced: str | None) -> Any:
+    """Three panels (min, mean, max over ``reduced``: what each cell spans), or one."""
+    from matplotlib.figure import Figure
+
+    if reduced is None:
+        panels = [("each configuration", grid.mean)]
+    else:
+        stats = (("minimum", grid.minimum), ("mean", grid.mean), ("maximum", grid.maximum))
+        panels = [(f"{name} {reduced}", data) for name, data in stats]
+    fig = Figure(figsize=(4.4 * len(panels) + 1, 4.2), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(panels), sharey=True))
+    lo = np.nanmin(grid.minimum) if np.isfinite(grid.minimum).any() else 0.0
+    hi = np.nanmax(grid.maximum) if np.isfinite(grid.maximum).any() else 1.0
+    for ax, (name, data) in zip(axes, panels, strict=True):
+        top = hi if hi > lo else lo + 1
+        mesh = ax.pcolormesh(grid.x_edges, grid.y_edges, data, vmin=lo, vmax=top,
+                             cmap="viridis", shading="flat")  # fmt: skip
+        _map_axes(ax, grid)
+        ax.set_title(name, fontsize="small")
+        ax.set_xlabel(grid.x)
+    axes[0].set_ylabel(grid.y)
+    fig.colorbar(mesh, ax=axes, label=metric)
+    fig.suptitle(f"{metric} over {grid.x} and {grid.y}", fontsize="medium")
+    return fig
+
+
+def agreement_figure(items: list[Agreement]) -> Any:
+    """Hexbin plots of a metric against each other one (counts on a log colour scale)."""
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import LogFormatter
+
+    fig = Figure(figsize=(5.0 * len(items), 4.3), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(items)))
+    for ax, a in zip(axes, items, strict=True):
+        x, y = a.sample[a.other], a.sample[a.metric]
+        ok: npt.NDArray[np.bool_] = np.isfinite(x) & np.isfinite(y)
+        if ok.any():
+            cells = ax.hexbin(x[ok], y[ok], gridsize=40, bins="log", mincnt=1, cmap="viridis")
+            label = "configurations per hexagon (log scale)"
+            # every tick a plain count (2, 5, 20), not 2 x 10^0
+            fig.colorbar(cells, ax=ax, label=label, format=LogFormatter(labelOnlyBase=False))
+        ax.set_xlabel(f"{a.other} (higher is {a.other_higher_is})")
+        ax.set_ylabel(f"{a.metric} (higher is {a.metric_higher_is})")
+        ax.set_title(f"oriented Spearman rho {a.rho:+.3f} ({a.rows} configurations)",
+                     fontsize="small")  # fmt: skip
+    fig.suptitle(
+        "rho on ranks oriented high = worse: +1 the two agree which configurations are worse",
+        fontsize="small",
+    )
+    return fig
