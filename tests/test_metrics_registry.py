@@ -226,3 +226,80 @@ def test_render_and_measure_take_metric_on_the_command_line(tmp_path):
     assert bad.returncode == 2
     assert bad.stderr.count("\n") == 1 and "'nosuch_module_q:f'" in bad.stderr
     assert not (tmp_path / "m2").exists()
+
+
+# -- which way a metric points ----------------------------------------------------------------
+DIRECTED = """
+def attribute(x, ctx):
+    return x[0]
+
+attribute.higher_is = "better"
+
+def by_output(x, ctx):
+    return {"level": x[0], "good": x[1], "bad": x[2]}
+
+by_output.higher_is = {"level": None, "good": "better"}
+
+def silent(x, ctx):
+    return x[0]
+
+def wrong(x, ctx):
+    return x[0]
+
+wrong.higher_is = "up"
+"""
+
+
+def test_the_builtins_state_their_directions():
+    """FMI, percent flicker and saturation are worse when higher; FDI, MMP better."""
+    want = {"fmi": "worse", "percent_flicker": "worse", "saturated": "worse", "fdi": "better",
+            "apparent_frequency": None, "dominant_frequency": None}  # fmt: skip
+    assert {n: METRICS[n].direction(n) for n in want} == want
+    mmp_metric = METRICS["mmp"]
+    assert [mmp_metric.direction(f"mmp_{r}") for r in CTX.x_ref_on] == ["better", "better"]
+
+
+def test_a_plugin_states_its_direction_by_attribute_or_not_at_all(tmp_path):
+    path = _write_module(tmp_path, "directed", DIRECTED)
+    assert get_metric(f"{path}:attribute").direction("attribute") == "better"
+    assert get_metric(f"{path}:silent").higher_is == registry.DEFAULT_HIGHER_IS == "worse"
+    several = get_metric(f"{path}:by_output")
+    outputs = several(X, CTX)
+    assert {k: several.direction(k) for k in outputs} == {"level": None, "good": "better",
+                                                           "bad": "worse"}  # fmt: skip
+    with pytest.raises(MetricError, match=r"metric 'wrong' \(.*\): higher_is 'up' is invalid, "
+                       r"it must be one of \('better', 'worse'\), None"):  # fmt: skip
+        get_metric(f"{path}:wrong")
+
+
+def test_register_metric_takes_a_direction(monkeypatch):
+    monkeypatch.setattr(registry, "METRICS", dict(registry.METRICS))
+
+    @registry.register_metric("fine_fraction", higher_is="better")
+    def _fine(x, ctx):
+        return x[0]
+
+    def plain(x, ctx):
+        return x[0]
+
+    plain.higher_is = "better"  # type: ignore[attr-defined]
+    registry.register_metric()(plain)
+    registry.register_metric("stated", higher_is="worse")(plain)  # the call's over the function's
+    assert registry.METRICS["fine_fraction"].higher_is == "better"
+    assert registry.METRICS["plain"].higher_is == "better"
+    assert registry.METRICS["stated"].higher_is == "worse"
+    assert registry.METRICS["plain"].oriented("worse").higher_is == "worse"
+    with pytest.raises(MetricError, match=r"metric 'sideways' \(builtin\): higher_is 'left'"):
+        registry.register_metric("sideways", higher_is="left")(plain)
+    with pytest.raises(MetricError, match=r"higher_is \{'a': 'up'\} is invalid"):
+        registry.METRICS["plain"].oriented({"a": "up"})
+
+
+def test_an_entry_point_states_its_direction(tmp_path, monkeypatch):
+    _write_module(tmp_path, "flicker_ep_dir", DIRECTED)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    ep = importlib.metadata.EntryPoint("attr", "flicker_ep_dir:attribute", "flickervideo.metrics")
+    monkeypatch.setattr(registry.metadata, "entry_points", lambda group=None: [ep])
+    monkeypatch.setattr(registry, "_ENTRY_POINTS_LOADED", False)
+    monkeypatch.setattr(registry, "METRICS", dict(registry.METRICS))
+    assert get_metric("attr").higher_is == "better"

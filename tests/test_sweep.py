@@ -28,7 +28,7 @@ from _reference_waveforms import quad_integral, reference
 from flickervideo.errors import FlickerVideoError, ParameterError, SceneError
 from flickervideo.isp.merge import alpha
 from flickervideo.light.registry import from_dict
-from flickervideo.metrics import MetricError, fdi, fmi, mmp
+from flickervideo.metrics import MetricError, fdi, fmi, get_metric, mmp
 from flickervideo.sensor.hdr import exposure_offsets
 from flickervideo.study import run_p2020_study
 from flickervideo.sweep import (
@@ -479,6 +479,22 @@ def test_user_metric_errors(metric_file):
         evaluate_chunk(sweep_from_dict(sweep(metrics=["my_metrics:raises"])), 20, 30)
 
 
+def test_a_sweep_file_states_a_metrics_direction(metric_file, tmp_path):
+    """``{metric, higher_is}``: the file's direction over the plug-in's default, paths kept."""
+    entry = {"metric": "my_metrics.py:contrast", "higher_is": "better"}  # from the file's folder
+    data = sweep(metrics=["fmi", entry, {"metric": "fdi", "higher_is": "better"}])
+    jsonschema.validate(data, sweep_schema())
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    plan = load_sweep(path, extra_metrics=[f"{metric_file}:contrast", "fdi"])  # named already
+    assert [m.name for m in plan.metrics] == ["fmi", "contrast", "fdi"]
+    assert [m.higher_is for m in plan.metrics] == ["worse", "better", "better"]
+    assert plan.sweep.metrics[1].metric == f"{metric_file}:contrast"  # absolute, for workers
+    assert get_metric(f"{metric_file}:contrast").higher_is == "worse"  # the plug-in's default
+    again = sweep_from_dict(plan.sweep.model_dump(mode="json"))  # as sweep.json holds it
+    assert [m.higher_is for m in again.metrics] == ["worse", "better", "better"]
+
+
 # -- errors in sweep files -------------------------------------------------------------------
 def _load(tmp_path: Path, text: str) -> Any:
     path = tmp_path / "bad.yaml"
@@ -544,6 +560,30 @@ camera: {fps: 30, frames: 10, exposure_ms: 5}
             r"bad.yaml:6: metrics\[0\]: .*cannot be imported: ModuleNotFoundError",
         ),
         (
+            "axes:\n  light.duty_cycle: [0.5]\n"
+            "metrics:\n  - fmi\n  - {metric: fdi, higher_is: up}\n",
+            r"bad.yaml:8: metrics\[1\].higher_is: 'up' is invalid, it must be one of "
+            r"\('better', 'worse'\)$",
+        ),
+        (
+            "axes:\n  light.duty_cycle: [0.5]\nmetrics: [{metric: fdi, higher: better}]\n",
+            r"bad.yaml:6: metrics\[0\].higher: unknown key; did you mean 'higher_is'\?",
+        ),
+        (
+            "axes:\n  light.duty_cycle: [0.5]\nmetrics: [fmi, {metric: fdi}]\n",
+            r"bad.yaml:6: metrics\[1\].higher_is: is required",
+        ),
+        (
+            "axes:\n  light.duty_cycle: [0.5]\n"
+            "metrics: [fmi, {metric: nosuch, higher_is: worse}]\n",
+            r"bad.yaml:6: metrics\[1\].metric: metric 'nosuch' is invalid",
+        ),
+        (
+            "axes:\n  light.duty_cycle: [0.5]\nmetrics: [fmi, 3]\n",
+            r"bad.yaml:6: metrics\[1\]: a metric is a name, MODULE:FUNCTION, or \{metric: NAME, "
+            r"higher_is: better \| worse\}$",
+        ),
+        (
             "axes:\n  light.duty_cycle: [0.5]\nchunk_sise: 10\n",
             r"bad.yaml:6: chunk_sise: unknown key; did you mean 'chunk_size'\?",
         ),
@@ -573,6 +613,11 @@ camera: {fps: 30, frames: 10, exposure_ms: 5}
         "both",
         "unknown-metric",
         "import",
+        "bad-direction",
+        "direction-key",
+        "entry-no-direction",
+        "entry-unknown-metric",
+        "metric-number",
         "unknown-key",
         "reversed-range",
         "latin-too-large",

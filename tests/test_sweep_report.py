@@ -10,6 +10,8 @@ orientation: FMI is worse when higher, FDI and MMP better.
 
 from __future__ import annotations
 
+import html
+import json
 import re
 import textwrap
 
@@ -19,6 +21,7 @@ import pytest
 from matplotlib import image
 from scipy.stats import spearmanr
 
+from flickervideo.report.html.sweep import sweep_page
 from flickervideo.sweep import run_sweep, sweep_from_dict
 from flickervideo.sweep.aggregate import agreement, axis_scale, pair_grid
 from flickervideo.sweep.directions import output_directions
@@ -205,6 +208,15 @@ def test_a_better_metric_that_agrees_with_fmi_has_rho_plus_one(tmp_path, judges)
     assert "| fmi | worse | +1.000 |" in summary
     assert "good and fmi rank every configuration alike." in summary
     assert "Where good and fmi disagree most" not in summary
+    # the sweep's page says it the same way, and states the run's times as sweep.json does
+    page = html.unescape(sweep_page(folder, folder / "report.html"))
+    assert "good: higher is better. Rank agreement: Spearman's rho of the ranks oriented" in page
+    cells = re.sub(r"<td[^>]*>", "<td>", page)
+    assert "<td>fmi</td><td>worse</td><td>+1.000</td>" in cells
+    assert "Where good and fmi disagree most" not in page
+    record = json.loads((folder / "sweep.json").read_text(encoding="utf-8"))
+    assert record["timing"]["text"].startswith("24 configurations in ")
+    assert record["timing"]["text"] in page
     # MMP is 1 ("fine") for many configurations: among those good calls fine too, no row
     mmp = items[1]
     fine = df["mmp_segment_mean"] == df["mmp_segment_mean"].max()

@@ -275,11 +275,13 @@ def test_a_local_cluster_changes_nothing(reference, tmp_path):
         phases: list[tuple[str, int, str]] = []
         res = run_sweep(sweep_from_dict(SWEEP), out, workers=2, phase=lambda *a: phases.append(a))
     assert res.engine == "local dask cluster of 2 processes"
-    # starting the cluster is announced before the evaluation, and timed apart from it
+    # starting and stopping the cluster are announced around the evaluation, and timed apart
     assert phases == [("starting a local Dask cluster of 2 processes", 0, ""),
-                      ("evaluating", N, "config")]  # fmt: skip
-    assert res.timing is not None and res.timing.cluster_s > 0 and res.timing.work_s > 0
-    assert res.seconds == res.timing.total_s > res.timing.cluster_s + res.timing.work_s
+                      ("evaluating", N, "config"), ("stopping the cluster", 0, "")]  # fmt: skip
+    t = res.timing
+    assert t is not None and t.cluster_s > 0 and t.work_s > 0 and t.cluster_stop_s > 0
+    assert res.seconds == t.total_s > t.cluster_s + t.work_s + t.cluster_stop_s
+    assert f"; cluster stop {t.cluster_stop_s:.1f} s)" in t.text()
     assert len(parts(out)) == 5
     assert_identical(table(out), reference[1])
 
@@ -677,6 +679,13 @@ def test_sweep_json_is_strict_and_complete(reference):
     assert record["chunking"] == {"chunk_size": 37, "chunks": 5}
     assert record["engine"] == "in-process"
     assert isinstance(record["seconds"], float) and record["seconds"] > 0
+    timing = record["timing"]
+    assert record["seconds"] == timing["total_s"] >= timing["evaluation_s"] > 0
+    assert timing["report_s"] is None and timing["cluster_start_s"] is None  # no report, here
+    assert timing["text"].startswith(f"{N} configurations in ")
+    rate = N / timing["evaluation_s"]
+    said = f"{rate:,.0f}" if rate >= 100 else f"{rate:.3g}"  # 3 digits at least
+    assert timing["text"].endswith(f"{timing['evaluation_s']:.1f} s, {said} per second)")
     assert record["command"] == ["pytest", "t"]
     assert record["software"]["flickervideo"] == flickervideo.__version__
     assert record["software"]["python"] == ".".join(map(str, sys.version_info[:3]))

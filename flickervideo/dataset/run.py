@@ -303,6 +303,7 @@ def _evaluate(
         timing.work_s, timing.done = write_parts(
             engine.stream, index, n=plan.n, todo=todo, progress=progress
         )
+    timing.cluster_stop_s = engine.stop_s
     return engine.name
 
 

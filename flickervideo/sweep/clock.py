@@ -27,6 +27,7 @@ class RunTiming:
     done: int = 0  # the items this run did (fewer than ``items`` when resumed)
     cluster_s: float | None = None  # starting a local cluster, or reaching a scheduler
     work_s: float = 0.0
+    cluster_stop_s: float | None = None  # stopping a local cluster
     report_s: float | None = None
     total_s: float | None = None
     started: float = field(default_factory=time.perf_counter, repr=False)
@@ -56,6 +57,8 @@ class RunTiming:
             work += f" for the {self.done:,} not done before"
         rate = self.rate
         parts.append(work if rate is None else f"{work}, {_rate(rate)} per second")
+        if self.cluster_stop_s is not None:
+            parts.append(f"cluster stop {self.cluster_stop_s:.1f} s")
         if self.report_s is not None:
             parts.append(f"report {self.report_s:.1f} s")
         total = self.total_s if self.total_s is not None else time.perf_counter() - self.started
@@ -69,6 +72,7 @@ class RunTiming:
             f"{self.work}_s": self.work_s,
             f"{self.work}_items": self.done,
             "per_second": self.rate,
+            "cluster_stop_s": self.cluster_stop_s,
             "report_s": self.report_s,
             "text": self.text(),
         }

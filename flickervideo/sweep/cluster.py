@@ -130,13 +130,14 @@ def publish_partial(
         raise
 
 
-@dataclass(frozen=True)
+@dataclass
 class Engine:
-    """Where a run's chunks go: its name for the record, the results' stream, its start time."""
+    """Where a run's chunks go: its name for the record, the results' stream, its times."""
 
     name: str
     stream: Iterator[tuple[int, int, Any]]
     start_s: float | None  # seconds to start the cluster or reach the scheduler; None: here
+    stop_s: float | None = None  # seconds to stop a local cluster (set when it has stopped)
 
 
 @contextlib.contextmanager
@@ -156,8 +157,9 @@ def open_engine(
 
     A ``scheduler``'s cluster; this process (``in_process(todo)``) for one worker or one
     chunk; else a local cluster of ``workers`` processes (default: the cores). Before a cluster
-    is started or reached, ``starting`` is told what is being done ("starting a local Dask
-    cluster of 2 processes").
+    is started or reached, and before a local cluster is stopped, ``starting`` is told what is
+    being done ("starting a local Dask cluster of 2 processes", "stopping the cluster"); both
+    take seconds, and are timed into the engine.
     """
     n_workers = workers or os.cpu_count() or 1
     if scheduler is None and (n_workers == 1 or len(todo) <= 1):
@@ -172,13 +174,18 @@ def open_engine(
         starting(what)
     t = time.perf_counter()
     client, cluster = _client(n_workers, scheduler)
+    engine = Engine(name, map_chunks(fn, todo, client=client, head=head, tail=tail,
+                                     prefix=prefix), time.perf_counter() - t)  # fmt: skip
     try:
-        stream = map_chunks(fn, todo, client=client, head=head, tail=tail, prefix=prefix)
-        yield Engine(name, stream, time.perf_counter() - t)
+        yield engine
     finally:
+        if cluster is not None and starting is not None:
+            starting("stopping the cluster")
+        t = time.perf_counter()
         client.close()
         if cluster is not None:
             cluster.close()
+            engine.stop_s = time.perf_counter() - t
 
 
 def write_parts(

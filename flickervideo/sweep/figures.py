@@ -19,7 +19,7 @@ import numpy.typing as npt
 from .aggregate import Agreement, PairGrid, axis_scale, is_categorical, value_label
 from .engine import SweepPlan
 
-__all__ = ["ORIENTATION", "agreement_figure", "line_figure", "map_figure"]
+__all__ = ["ORIENTATION", "agreement_figure", "line_figure", "map_figure", "rho_text"]
 
 #: How an agreement's rank correlation reads, in every place it is shown.
 ORIENTATION = (
@@ -27,6 +27,15 @@ ORIENTATION = (
     "which configurations are worse, 0 unrelated, -1 they judge them in reverse"
 )
 _MAX_TICKS = 24  # a categorical axis with more values labels every k-th
+
+
+def rho_text(rho: float) -> str:
+    """A rank correlation as shown: signed, 3 decimals; "undefined" for NaN.
+
+    It is NaN for fewer than 3 configurations, or a metric constant over them
+    (:func:`~flickervideo.sweep.aggregate.agreement`).
+    """
+    return f"{rho:+.3f}" if np.isfinite(rho) else "undefined"
 
 
 def _categories(ax: Any, which: str, labels: tuple[str, ...]) -> None:
@@ -124,12 +133,14 @@ def agreement_figure(items: list[Agreement]) -> Any:
         ok: npt.NDArray[np.bool_] = np.isfinite(x) & np.isfinite(y)
         if ok.any():
             cells = ax.hexbin(x[ok], y[ok], gridsize=40, bins="log", mincnt=1, cmap="viridis")
+            cells.set_clim(1, max(float(np.max(cells.get_array())), 10.0))  # counts from 1
             label = "configurations per hexagon (log scale)"
-            # every tick a plain count (2, 5, 20), not 2 x 10^0
-            fig.colorbar(cells, ax=ax, label=label, format=LogFormatter(labelOnlyBase=False))
+            bar = fig.colorbar(cells, ax=ax, label=label)
+            for axis in (bar.ax.yaxis.set_major_formatter, bar.ax.yaxis.set_minor_formatter):
+                axis(LogFormatter(labelOnlyBase=False))  # plain counts (2, 5, 20), not 2 x 10^0
         ax.set_xlabel(f"{a.other} (higher is {a.other_higher_is})")
         ax.set_ylabel(f"{a.metric} (higher is {a.metric_higher_is})")
-        ax.set_title(f"oriented Spearman rho {a.rho:+.3f} ({a.rows} configurations)",
+        ax.set_title(f"oriented Spearman rho {rho_text(a.rho)} ({a.rows} configurations)",
                      fontsize="small")  # fmt: skip
     fig.suptitle(
         "rho on ranks oriented high = worse: +1 the two agree which configurations are worse",

@@ -40,7 +40,7 @@ from .aggregate import (
 from .clock import RunTiming
 from .directions import output_directions
 from .engine import SweepPlan
-from .figures import ORIENTATION, agreement_figure, line_figure, map_figure
+from .figures import ORIENTATION, agreement_figure, line_figure, map_figure, rho_text
 from .spec import metric_spec
 
 __all__ = ["BUILTIN_OUTPUTS", "Contents", "report_contents", "user_outputs", "write_report"]
@@ -222,8 +222,10 @@ def _test_section(plan: SweepPlan, items: list[Agreement]) -> list[str]:
              f"{u}: higher is {way}. Rank agreement with the built-in metrics over "
              f"{items[0].rows} configurations ({ORIENTATION}):\n",
              "| against | higher is | rho |", "| --- | --- | --- |"]  # fmt: skip
-    lines += [f"| {a.other} | {a.other_higher_is} | {a.rho:+.3f} |" for a in items]
+    lines += [f"| {a.other} | {a.other_higher_is} | {rho_text(a.rho)} |" for a in items]
     lines.append("")
+    if any(not a.worst and a.rho != a.rho for a in items):
+        lines.append("(undefined: fewer than 3 configurations, or a metric constant over them)\n")
     for a in items:
         if not a.worst:
             if a.rho == a.rho:  # not NaN: there were ranks to compare

@@ -11,7 +11,9 @@ which is never removed on its own: ``resume`` continues from its finished parts 
 identical to an uninterrupted run: a configuration's numbers depend on its id alone). With
 ``workers=1`` everything runs in this process; with N > 1 a local cluster of N worker processes
 (``dask.distributed.LocalCluster``); with a ``scheduler`` address the chunks go to that cluster.
-A full disk is one :class:`~flickervideo.errors.InputError` naming the target.
+A full disk is one :class:`~flickervideo.errors.InputError` naming the target. The run's
+phases (starting the cluster, evaluating, the report) are announced to ``phase`` as they begin
+and timed (:class:`~flickervideo.sweep.clock.RunTiming`) into ``sweep.json``.
 """
 
 from __future__ import annotations
@@ -210,8 +212,10 @@ def run_sweep(
         partial, chunks = _start(plan, target, real, resume=resume, overwrite=overwrite)
         try:
             engine = _evaluate(plan, partial, chunks, workers, scheduler, progress, phase, timing)
-            timing.report_started = time.perf_counter()
-            files = [] if report is None else report(plan, partial, timing=timing)
+            files = []
+            if report is not None:
+                timing.report_started = time.perf_counter()
+                files = report(plan, partial, timing=timing)
         except BaseException as exc:
             _keep_or_remove(partial, exc, target)
             raise
@@ -280,6 +284,7 @@ def _evaluate(
         timing.work_s, timing.done = write_parts(
             engine.stream, results, n=plan.n, todo=todo, progress=progress
         )
+    timing.cluster_stop_s = engine.stop_s
     return engine.name
 
 

@@ -196,10 +196,9 @@ class MetricEntry(Section):
     """A metric of the sweep with its direction stated here (over the metric's own)."""
 
     metric: FilePath = field("a built-in name or a MODULE:FUNCTION plug-in")
-    higher_is: choice(HIGHER_IS) | None = field(  # type: ignore[valid-type]
-        "which way it points: better or worse (default: what the metric states; a plug-in that "
-        "states nothing: worse)",
-        None,
+    higher_is: choice(HIGHER_IS) = field(  # type: ignore[valid-type]
+        "which way it points, over what the metric states (a plug-in that states nothing is "
+        "taken as worse: a flicker severity)"
     )
 
 
@@ -213,7 +212,7 @@ MetricItem = one_of_shapes(
 
 
 def metric_spec(item: str | MetricEntry) -> tuple[str, str | None]:
-    """A ``metrics:`` item as (name or MODULE:FUNCTION, the direction it states or None)."""
+    """A ``metrics:`` item as (name or MODULE:FUNCTION, the direction the file states, or None)."""
     return (item, None) if isinstance(item, str) else (item.metric, item.higher_is)
 
 

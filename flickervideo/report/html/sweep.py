@@ -14,7 +14,7 @@ from typing import Any
 
 from ...errors import FlickerVideoError
 from ...sweep.aggregate import REFERENCE_OUTPUTS, agreement, metric_columns, overall
-from ...sweep.figures import ORIENTATION
+from ...sweep.figures import ORIENTATION, rho_text
 from ...sweep.spec import MetricEntry
 from .page import Page, facts, figure, notes, png_uri, table
 from .sources import read_json
@@ -97,7 +97,7 @@ def _metric(item: Any) -> str:
     """A ``metrics:`` item of the resolved file, as the summary names it."""
     if isinstance(item, dict):
         entry = MetricEntry.model_validate(item)
-        return entry.metric + (f" (higher is {entry.higher_is})" if entry.higher_is else "")
+        return f"{entry.metric} (higher is {entry.higher_is})"
     return str(item)
 
 
@@ -109,7 +109,7 @@ def _test(plan: Any, results: Path, metric: str, others: list[str],
     body = [
         table(
             ["against", "higher is", "Spearman rho", "configurations"],
-            [[a.other, a.other_higher_is, f"{a.rho:+.3f}", a.rows] for a in items],
+            [[a.other, a.other_higher_is, rho_text(a.rho), a.rows] for a in items],
             sortable=False,
             caption=f"{metric}: higher is {items[0].metric_higher_is}. Rank agreement: "
             f"{ORIENTATION}.",
