@@ -13,6 +13,7 @@ import csv
 import io
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -23,7 +24,7 @@ import pytest
 from _cli import run_cli
 
 from flickervideo import __version__
-from flickervideo._progress import Progress
+from flickervideo._progress import Phases, Progress
 from flickervideo.cli import main
 from flickervideo.study import RESULT_COLUMNS, P2020Config, run_p2020_study
 
@@ -317,6 +318,50 @@ def test_progress_disabled_prints_nothing():
         bar.update(10)
     assert stream.getvalue() == ""
     assert bar.done == 10
+
+
+def test_phases_have_a_line_each_on_a_log():
+    stream = io.StringIO()
+    with Phases("sweep s", stream=stream) as phases:
+        phases.begin("starting a local Dask cluster of 2 processes")
+        phases.begin("evaluating", 10, "config")
+        phases.update(4)  # the first update: what an earlier run did (not in the rate)
+        phases.update(6)
+        phases.begin("drawing the report", 2, "figure")
+        phases.update(0)
+        phases.update(2)
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == "sweep s: starting a local Dask cluster of 2 processes ..."
+    assert re.fullmatch(
+        r"sweep s: starting a local Dask cluster of 2 processes: \d+\.\d s", lines[1]
+    )
+    assert (
+        lines[2].startswith("sweep s: evaluating: 4/10 configs [") and " 0.0 config/s" in lines[2]
+    )
+    assert lines[3].startswith("sweep s: evaluating: 10/10 configs [")
+    assert lines[4].startswith("sweep s: drawing the report: 0/2 figures [")
+    assert lines[5].startswith("sweep s: drawing the report: 2/2 figures [")
+    assert len(lines) == 6
+
+
+def test_phases_on_a_terminal_finish_each_line_and_quiet_prints_nothing():
+    stream = _Tty()
+    with Phases("dataset d", stream=stream) as phases:
+        phases.begin("starting a local Dask cluster of 2 processes")
+        assert stream.getvalue() == "dataset d: starting a local Dask cluster of 2 processes ..."
+        phases.begin("rendering", 3, "config")
+        phases.update(0)
+        phases.update(3)
+    lines = stream.getvalue().split("\n")
+    assert re.fullmatch(r".* \.\.\.\rdataset d: starting a local .* processes: \d+\.\d s", lines[0])
+    assert lines[1].startswith("\rdataset d: rendering: 0/3 configs") and lines[2] == ""
+    assert "\rdataset d: rendering: 3/3 configs" in lines[1]
+    quiet = _Tty()
+    with Phases("x", enabled=False, stream=quiet) as phases:
+        phases.begin("starting")
+        phases.begin("work", 2)
+        phases.update(2)
+    assert quiet.getvalue() == ""
 
 
 def test_progress_with_zero_total():
