@@ -249,7 +249,7 @@ def _record(
         "engine": engine,
         "seconds": timing.total_s,
         "timing": timing.record(),
-        "results": "results/: Parquet, one row per configuration (pandas.read_parquet)",
+        "results": "results/: Parquet, one row per configuration (pyarrow.parquet.read_table)",
         "files": files,
         **provenance(command=command),
     }
