@@ -26,7 +26,9 @@ Where the expected values come from:
 - **the brief's numbers**: on ``scenes/traffic_light.yaml`` the red lamp has FMI 0.977 on the
   linear signal (its exact series) and 0.817 on the sRGB codes; on the default chart FDI is 1 on
   the 10 %-duty patches of 180 Hz and above (their Weber contrast, (0.25 + 0.05) / 0.25 - 1 =
-  0.2 at the time average, is above the threshold 0.1) and 0 on codes;
+  0.2 at the time average, is above the threshold 0.1) and about 0 on codes, where their mean
+  is within the threshold of the off stretch's, so that FDI is now undefined there (null, the
+  rule of ``metrics.is_off_level``);
 - **Sprague interpolation**: the quintic of Sprague (1880) with the coefficients CIE 167:2005
   tabulates (also in Westland, Ripamonti and Cheung, *Computational Colour Science using
   MATLAB*, 2nd ed., 2012, section 3.4), evaluated here by hand between tabulated nodes.
@@ -118,6 +120,13 @@ def _intervals(truth, white, opts, bounds):
             a, b = opts.reference_off_frames
             r_lo, r_hi = lo[a:b, j].mean(), hi[a:b, j].mean()
             res["fdi"] = _fdi_interval(lo[s:, j], hi[s:, j], r_lo, r_hi, opts.threshold)
+            # FDI is undefined where the mean is within the threshold of X_ref,off: surely
+            # (the highest mean against the lowest reference), possibly (the other way)
+            thr = opts.threshold
+            res["fdi_undefined"] = (
+                (hi[s:, j].mean() - r_lo) / r_lo < thr,
+                (lo[s:, j].mean() - r_hi) / r_hi < thr,
+            )
         a, b = opts.reference_on_frames or (s, x.shape[0])  # default: the segment mean
         r_lo, r_hi = lo[a:b, j].mean(), hi[a:b, j].mean()
         res["mmp"] = _mmp_interval(lo[s:, j], hi[s:, j], r_lo, r_hi, opts.delta)
@@ -144,6 +153,12 @@ def _measure(folder: Path, video: str | None, linearize: str = "auto") -> Measur
 
 def _assert_within(result: MeasureResult, intervals: dict, eps: float = 1e-12) -> None:
     for j, entry in enumerate(result.rois):
+        undefined = intervals[j].pop("fdi_undefined", (False, False))
+        if "fdi" in intervals[j] and entry["fdi"] is None:  # only where the bounds allow it
+            assert undefined[1], (entry["name"], "fdi undefined")
+            intervals[j].pop("fdi", None)
+        else:
+            assert not undefined[0], (entry["name"], "fdi defined", entry["fdi"])
         for key, (lo, hi) in intervals[j].items():
             got = entry[key]
             assert lo - eps <= got <= hi + eps, (entry["name"], key, lo, got, hi)
@@ -238,11 +253,12 @@ def test_lossless_mkv_reproduces_the_ground_truth_as_linear_codes(traffic):
 
 
 def test_default_chart_fdi_on_10_percent_patches(chart):
-    """The friction: FDI 1 on the linear signal, about 0 on sRGB codes, 1 again decoded.
+    """The friction: FDI 1 on the linear signal, undefined on sRGB codes, 1 again decoded.
 
     A quarter-size chart (its levels, schedules and measurement stretches kept) for speed; the
-    full-size chart gives FDI 0 on the codes of all five fast 10 % patches and a changed FDI on
-    all eight 10 % patches (measured), this one at most 0.05 on the fast ones.
+    full-size chart gave FDI 0 on the codes of all five fast 10 % patches and a changed FDI on
+    all eight 10 % patches (measured), this one at most 0.05 on the fast ones; on codes their
+    mean is within the threshold of the off stretch's, which is then no off level for them.
     """
     truth = _truth(chart)
     exr = _measure(chart, None)
@@ -257,7 +273,9 @@ def test_default_chart_fdi_on_10_percent_patches(chart):
     bounds = _intervals(truth, _white(chart), mp4.options, _srgb_bounds)
     for j in fast:
         assert exr.rois[j]["fdi"] == 1.0 and bounds[j]["fdi"] == (1.0, 1.0)
-        assert codes.rois[j]["fdi"] < 0.1  # the friction (0 on the full-size chart)
+        # the friction: on the codes the patch's mean is within 10 % of the off stretch's, so
+        # that stretch is no off level for it and FDI is undefined (it read about 0 before)
+        assert codes.rois[j]["fdi"] is None and codes.rois[j]["fdi_note"] is not None
         assert mp4.rois[j]["fdi"] == 1.0
     _assert_within(mp4, bounds)
     assert mp4.rois[0]["fdi"] == exr.rois[0]["fdi"]

@@ -72,6 +72,12 @@ DESCRIPTIONS = {
 }
 
 
+def _changes(run: dict) -> list[str]:
+    """run.json's notes without those on the references (the background, steady, is its own
+    off reference here: FDI undefined, tests/test_reference_fit.py)."""
+    return [n for n in run["notes"] if not n.startswith(("FDI undefined", "MMP is low"))]
+
+
 def _scene_file(tmp_path: Path, text: str = SCENE) -> Path:
     p = tmp_path / "small.yaml"
     p.write_text(text)
@@ -101,7 +107,7 @@ def test_frames_that_fit_keep_the_measurement_stretches(tmp_path):
     )  # fmt: skip
     assert "notes" not in rois
     run = _read(out, "run.json")
-    assert run["notes"] == [] and run["ground_truth"]["start_frame"] == 7
+    assert _changes(run) == [] and run["ground_truth"]["start_frame"] == 7
     assert run["scene"]["measure"]["start_frame"] == 7
 
 
@@ -114,7 +120,7 @@ def test_frames_that_cut_a_reference_say_so(tmp_path):
     assert err == f"flickervideo: note: {note}\n"
     rois = _read(out, "rois.json")
     assert rois["start_frame"] == 7 and rois["reference_on_frames"] == [6, 8]
-    assert rois["notes"] == [note] and _read(out, "run.json")["notes"] == [note]
+    assert rois["notes"] == [note] and _changes(_read(out, "run.json")) == [note]
 
 
 def test_frames_before_the_start_frame_say_what_changed_and_measure_repeats_it(tmp_path):
@@ -124,7 +130,7 @@ def test_frames_before_the_start_frame_say_what_changed_and_measure_repeats_it(t
     assert rois["start_frame"] == 0 and rois["reference_off_frames"] == [0, 5]
     assert rois["reference_on_frames"] is None and rois["notes"] == [NOTE_5]
     run = _read(out, "run.json")
-    assert run["notes"] == [NOTE_5] and run["scene"]["measure"]["start_frame"] == 0
+    assert _changes(run) == [NOTE_5] and run["scene"]["measure"]["start_frame"] == 0
     assert "reference_on_frames" not in run["scene"]["measure"]
     m = tmp_path / "m"
     rc, stdout, err = run_cli(["measure", str(out), "-o", str(m), "-q"])
@@ -161,7 +167,7 @@ def test_frames_above_the_scene_render_more_frames_exactly(tmp_path):
     assert err == f"flickervideo: note: {note}\n"
     assert sorted(p.name for p in (out / "frames").iterdir())[-1] == "000014.exr"
     run = _read(out, "run.json")
-    assert run["timing"]["frames"] == 15 and run["notes"] == [note]
+    assert run["timing"]["frames"] == 15 and _changes(run) == [note]
     assert _read(out, "rois.json")["start_frame"] == 7
     lines = (out / "groundtruth.csv").read_text().splitlines()
     assert len(lines) == 16 and lines[0] == "frame,lamp,background"
@@ -404,7 +410,7 @@ def test_run_json_notes_a_stretch_over_segments(tmp_path):
     run = _read(out, "run.json")
     lamp = run["ground_truth"]["rois"][0]
     assert lamp["name"] == "lamp" and lamp["apparent_frequency_hz"] is None
-    assert run["notes"] == [_truth(0)["lamp"]["frequency_note"]]
+    assert _changes(run) == [_truth(0)["lamp"]["frequency_note"]]
 
 
 def test_the_chart_has_the_frequency_of_every_lamp():

@@ -121,7 +121,9 @@ def test_metrics_of_a_render_equal_those_of_its_exact_ground_truth(rendered, tmp
         assert np.all(np.abs(weber - 0.1) > 1e-5), r["name"]
         assert np.all(np.abs(np.abs(x - on) - 0.1 * on) > 1e-5 * on), r["name"]
         fmi = (x.max() - x.min()) / (x.max() + x.min())
-        fdi = np.mean(weber >= 0.1)
+        # undefined (null) where the mean is within FDI's threshold of X_ref,off: a steady
+        # light whose off frames are lit (dc, background) has no off level to compare with
+        fdi = np.mean(weber >= 0.1) if (on - off) / off >= 0.1 else None
         mmp = np.mean(np.abs(x - on) <= 0.1 * on)
         assert r["frames"] == 28
         assert r["fmi"] == pytest.approx(fmi, abs=FMI_TOL)
@@ -204,7 +206,10 @@ def test_png_sequence_means_and_metrics_by_hand(tmp_path):
     assert sq["x_ref_off"] == 50.0 and sq["fdi"] == pytest.approx(4 / 6)
     # segment mean 111, |x - 111| <= 11.1 only for 100
     assert sq["x_ref_on"] == pytest.approx(111.0) and sq["mmp"] == pytest.approx(1 / 6)
-    assert bg["fmi"] == 0.0 and bg["fdi"] == 0.0 and bg["mmp"] == 1.0
+    # bg is its own off reference: its mean is no off level for it, so FDI is undefined
+    assert bg["fmi"] == 0.0 and bg["fdi"] is None and bg["mmp"] == 1.0
+    assert bg["fdi_note"].startswith("FDI undefined for 'bg': X_ref,off (mean of ROI 'bg'")
+    assert sq["fdi_note"] is None and hot["fdi_note"] is not None  # hot: 30.6 below 50
     # hot: 30 everywhere except one 255 pixel in frame 2
     assert hot["max"] == pytest.approx(30 + 225 / 60)
     assert (sq["saturated"], bg["saturated"], hot["saturated"]) == (False, False, True)

@@ -25,7 +25,8 @@ Where the expected values come from:
   Y' = round(16 + 219 g / 255) decoded back can be off by 1, libx264's quantisation of a flat
   region adds at most 2 more at crf 18 (measured: at most 1 here); inside the PWM patch, whose
   rows differ, the same 3 codes bound the mean error over the patch (measured: about 1.5);
-- ground truth: ``mean_au`` is exposure x each source's time average (render.roi_ground_truth);
+- ground truth: ``light_long_run_mean_au`` is exposure x each source's time average
+  (render.roi_ground_truth), ``mean_au`` the exact series' mean over the measured frames;
   when the frame windows tile a whole number of light periods the frame average of the exact
   series equals it (exposure = frame period, 10 frames of 1/30 s = 15 periods of 45 Hz).
 """
@@ -453,11 +454,16 @@ def test_run_json_ground_truth(rendered):
     run = json.loads((out / "run.json").read_text())
     gt = {r["name"]: r for r in run["ground_truth"]["rois"]}
     assert list(gt) == ["dc", "pwm", "background"]
-    # DC light: exposure x level exactly; background: 5 ms x 0.1
-    assert gt["dc"]["mean_au"] == 3.0
-    assert gt["background"]["mean_au"] == 0.5
-    # PWM: exposure x (offset + contrast x duty cycle) = 5 x (0.2 + 0.3)
-    assert gt["pwm"]["mean_au"] == pytest.approx(2.5, rel=1e-14)
+    # the light side: DC light exposure x level exactly; background 5 ms x 0.1; PWM
+    # exposure x (offset + contrast x duty cycle) = 5 x (0.2 + 0.3)
+    assert gt["dc"]["light_long_run_mean_au"] == 3.0
+    assert gt["background"]["light_long_run_mean_au"] == 0.5
+    assert gt["pwm"]["light_long_run_mean_au"] == pytest.approx(2.5, rel=1e-14)
+    # the statistics: of the exact series over the measured frames (all 12 here)
+    for j, name in enumerate(("dc", "pwm", "background")):
+        x = res.roi_series[:, j]
+        assert gt[name]["mean_au"] == pytest.approx(x.mean(), rel=1e-14)
+    assert gt["dc"]["mean_au"] == pytest.approx(3.0, rel=1e-14)
     assert gt["pwm"]["light"] == "pwm" and gt["pwm"]["light_share"] == 1.0
     assert gt["pwm"]["fundamental_hz"] == 70.0
     assert gt["pwm"]["apparent_frequency_hz"] == pytest.approx(10.0)  # 70 - 2 x 30
@@ -507,6 +513,7 @@ def test_mean_au_is_the_average_over_whole_light_periods(tmp_path):
     gt = {r["name"]: r for r in run["ground_truth"]["rois"]}
     # by hand: 33.33 ms x (0.1 + 0.9 x 0.37); an RC filter keeps the drive's average
     assert gt["p"]["mean_au"] == pytest.approx(1000 / 30 * (0.1 + 0.9 * 0.37), rel=1e-12)
+    assert gt["p"]["light_long_run_mean_au"] == pytest.approx(gt["p"]["mean_au"], rel=1e-12)
     with open(tmp_path / "out" / "groundtruth.csv", newline="") as fh:
         rows = list(csv.reader(fh))
     assert rows[0] == ["frame", "p", "background"]
@@ -530,7 +537,7 @@ def test_roi_ground_truth_weights_give_the_roi_mean():
     share = truth["main_source_share"]
     # coverage of x 6..16, y 2..10 by x 8.5.., y 4.25..: 7.5 x 5.75 of 80 pixels
     assert share == pytest.approx(7.5 * 5.75 / 80, rel=1e-6)
-    assert math.isfinite(truth["mean_au"])
+    assert math.isfinite(truth["light_long_run_mean"])
 
 
 def test_explicit_whites_and_exr_compression(tmp_path):

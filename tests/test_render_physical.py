@@ -619,8 +619,10 @@ def test_run_json_records_the_sensor_and_the_exact_electrons(tmp_path):
     mean_level = spec["offset"] + spec["contrast"] * spec["duty_cycle"]
     w_roi = (w["R"] + 2 * w["G"] + w["B"]) / 4  # an even ROI on RGGB
     for e, (exposure, sensitivity) in enumerate(((2e-3, 1.0), (0.5e-3, 0.5))):
-        want = w_roi * mean_level * exposure * sensitivity
-        assert lamp["mean_electrons"][e] == pytest.approx(want, rel=1e-6)
+        want = w_roi * mean_level * exposure * sensitivity  # the light's long-run average
+        assert lamp["light_long_run_mean_electrons"][e] == pytest.approx(want, rel=1e-6)
+        # the series' own mean over the measured frames (from frame 1)
+        assert lamp["mean_electrons"][e] == pytest.approx(series[1:, e].mean(), rel=1e-12)
         assert lamp["min_electrons"][e] == pytest.approx(series[1:, e].min(), rel=1e-12)
         assert lamp["max_electrons"][e] == pytest.approx(series[1:, e].max(), rel=1e-12)
     assert lamp["full_well_e"] == [10000, 8000]
@@ -656,7 +658,9 @@ def test_mean_electrons_scale_with_the_first_exposures_sensitivity(tmp_path):
     entry = rj["ground_truth"]["rois"][0]
     # a steady light: the time average is every frame's value
     assert entry["min_electrons"] == pytest.approx(entry["max_electrons"], rel=1e-9)
-    assert entry["mean_electrons"] == pytest.approx(entry["min_electrons"], rel=1e-6)
+    assert entry["mean_electrons"] == pytest.approx(entry["min_electrons"], rel=1e-12)
+    long_run = entry["light_long_run_mean_electrons"]
+    assert long_run == pytest.approx(entry["min_electrons"], rel=1e-6)
 
 
 # -- videos ---------------------------------------------------------------------------------------

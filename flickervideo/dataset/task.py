@@ -88,8 +88,11 @@ def index_rows(plan: DatasetPlan, config_id: int, record: dict[str, Any]) -> lis
     """The index rows of one configuration: one per ROI of its render's ``run.json``.
 
     Columns: ``config_id``, ``roi``, the swept keys by their dotted names, ``seed`` (the
-    render's, when not swept), every entry of the ROI's ground truth (``light``, ``fmi``,
-    ``fdi``, ``mmp``, the extra metrics, ...), and ``path``.
+    render's, when not swept), every entry of the ROI's ground truth (``light``; ``mean_au``,
+    ``min_au``, ``max_au`` of its exact series over the measured frames and the light-side
+    ``light_long_run_mean_au``; ``fmi``; ``fdi``, null where X_ref,off is no off level, with
+    ``fdi_note``; ``mmp`` with ``x_ref_on_kind`` and ``mmp_note``; the extra metrics, ...),
+    and ``path``.
     """
     values = plan.values(config_id)
     head: dict[str, Any] = {"config_id": config_id}

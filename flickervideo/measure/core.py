@@ -21,18 +21,12 @@ from .._files import show_path
 from ..errors import InputError, ParameterError
 from ..io.frame_source import FrameSource
 from ..io.video_reader import TruncatedVideo
-from ..metrics import (
-    Metric,
-    MetricContext,
-    Reference,
-    evaluate_metrics,
-    get_metric,
-    measured_references,
-)
+from ..metrics import Metric, MetricContext, Reference, evaluate_metrics, get_metric
 from ..metrics.roi import ROI, RegionStats, ROISeries
 from ..sensor.cfa import CFA
 from .encoding import MeasuredSource
 from .options import MeasureOptions, check_frames
+from .reference_kinds import MeasuredReferences, measured_references_of
 
 __all__ = ["MeasureResult", "measure"]
 
@@ -180,15 +174,6 @@ def _per_plane(src: FrameSource, per_plane: bool | None) -> bool:
     return mosaic if per_plane is None else per_plane
 
 
-def _references(
-    means: npt.NDArray[np.float64], items: Sequence[_Item], options: MeasureOptions
-) -> tuple[Reference | None, Reference]:
-    """X_ref,off and X_ref,on of every item (a reference patch plane by plane on a mosaic)."""
-    col = {(it.roi.name, it.plane): j for j, it in enumerate(items)}
-    refs = measured_references(means, options, lambda name: [col[(name, it.plane)] for it in items])
-    return refs.off, refs.on
-
-
 def _notes(
     src: MeasuredSource,
     off: Reference | None,
@@ -241,9 +226,12 @@ def _entry(it: _Item, xj: npt.NDArray[np.float64]) -> dict[str, Any]:
         "max": float(np.max(xj)),
         "fmi": None,
         "fdi": None,
+        "fdi_note": None,
         "x_ref_off": None,
         "mmp": None,
+        "mmp_note": None,
         "x_ref_on": None,
+        "x_ref_on_kind": None,
         "saturated": None,
         "dominant_frequency_hz": None,
     }
@@ -278,17 +266,26 @@ def _fill(
     entry: dict[str, Any],
     j: int,
     values: dict[str, npt.NDArray[np.float64]],
-    off: Reference | None,
-    on: Reference,
+    refs: MeasuredReferences,
 ) -> None:
-    """The metrics of series j into its entry (FDI only with an off reference)."""
+    """The metrics of series j into its entry.
+
+    FDI only with an off reference, and null where that is no off level (``fdi_note``);
+    MMP with its reference named (``x_ref_on_kind``; ``mmp_note`` when it is far from the
+    series' mean).
+    """
+    off, on, fit = refs.off, refs.on, refs.fit
     entry["fmi"] = float(values.pop("fmi")[j])
     fdi_values = values.pop("fdi")
     if off is not None:
         entry["x_ref_off"] = float(off.values[j])
-        entry["fdi"] = float(fdi_values[j])
+        fdi = float(fdi_values[j])
+        entry["fdi"] = fdi if np.isfinite(fdi) else None  # JSON: null, never NaN
+        entry["fdi_note"] = fit.fdi[j]
     entry["x_ref_on"] = float(on.values[j])
+    entry["x_ref_on_kind"] = refs.kinds[j]
     entry["mmp"] = float(values.pop(f"mmp_{on.kind}")[j])
+    entry["mmp_note"] = fit.mmp[j]
     if "dominant_frequency" in values:
         entry["dominant_frequency_hz"] = float(values.pop("dominant_frequency")[j])
     for key, v in values.items():  # the extra metrics, by output name
@@ -319,6 +316,21 @@ def _saturation(
         }
         if entry["saturated"] is None:
             entry["saturated"] = any(entry["raw_saturated"].values())
+
+
+def _source_record(src: MeasuredSource, per_plane: bool, n: int) -> dict[str, Any]:
+    """What ``metrics.json`` says of the input: its path, kind, channel, values and frames."""
+    return {
+        "input": str(src.path),
+        "kind": src.kind,
+        "channel": src.channel,
+        **src.describe(),
+        "per_plane": per_plane,
+        "frames": n,
+        "fps": src.fps,
+        "height": src.height,
+        "width": src.width,
+    }
 
 
 def _truncation(exc: TruncatedVideo) -> dict[str, Any]:
@@ -379,7 +391,8 @@ def measure(
     check_frames(options, n, str(src.path))
     start = options.start_frame
     x = means[start:]
-    off, on = _references(means, items, options)
+    refs = measured_references_of(src, means, items, options)
+    off, on = refs.off, refs.on
     level = options.saturation_level
     clip_free = level is None and src.channel not in raw and src.clip_free is not None
     if level is None:
@@ -388,25 +401,17 @@ def measure(
     out = []
     for j, it in enumerate(items):
         entry = _entry(it, x[:, j])
-        _fill(entry, j, dict(values), off, on)
+        _fill(entry, j, dict(values), refs)
         _saturation(entry, maxima[start:, j], raw_sat[start:, j, :], level, raw, clip_free)
         out.append(entry)
     source = {
-        "input": str(src.path),
-        "kind": src.kind,
-        "channel": src.channel,
-        **src.describe(),
-        "per_plane": per_plane,
-        "frames": n,
-        "fps": src.fps,
-        "height": src.height,
-        "width": src.width,
+        **_source_record(src, per_plane, n),
         "saturation_level": level,
         "raw_saturation_dn": raw or None,
         "x_ref_off": None if off is None else off.source,
         "x_ref_on": on.source,
     }
-    notes = _notes(src, off, on, level, raw, x, items)
+    notes = _notes(src, off, on, level, raw, x, items) + refs.fit.notes
     if truncated is not None:
         source["truncated"] = _truncation(truncated)
         notes.insert(0, source["truncated"]["note"])

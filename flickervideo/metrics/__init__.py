@@ -2,7 +2,9 @@
 
 - :func:`fmi`, :func:`fdi`, :func:`mmp`: the metrics (seed paper eqs. 1-3), frames on axis 0;
 - references for MMP side by side (:data:`MMP_REFERENCES`: on level, DC equivalent, segment
-  mean), the off reference and a saturation flag;
+  mean), the off reference and a saturation flag; whether they fit a series
+  (:func:`is_off_level`: FDI is undefined otherwise; :func:`on_reference_far`: MMP is low
+  because of X_ref,on) and the notes that say so;
 - :func:`phase_averaged`: each metric's value over uniformly distributed exposure phase;
 - the registry of metrics (:mod:`~flickervideo.metrics.registry`): the built-ins and users'
   plug-ins, called as ``fn(x, ctx)``; :func:`get_metric`, :func:`evaluate_metrics`;
@@ -14,6 +16,15 @@ from . import builtin as _builtin  # noqa: F401 - registers the built-in metrics
 from .light_side import apparent_frequency, dominant_frequency, flicker_index, percent_flicker
 from .p2020 import fdi, fmi, mmp
 from .phase_average import PhaseAveraged, PhaseSignal, phase_averaged
+from .reference_fit import (
+    OFF_REFERENCE_HOW,
+    FitNotes,
+    fdi_undefined_note,
+    fit_notes,
+    is_off_level,
+    mmp_reference_note,
+    on_reference_far,
+)
 from .references import (
     MMP_REFERENCES,
     Reference,
@@ -22,6 +33,7 @@ from .references import (
     measured_references,
     off_level,
     on_level,
+    on_reference_kinds,
     references,
     saturated,
     segment_mean,
@@ -43,6 +55,8 @@ __all__ = [
     "ENTRY_POINT_GROUP",
     "METRICS",
     "MMP_REFERENCES",
+    "OFF_REFERENCE_HOW",
+    "FitNotes",
     "Metric",
     "MetricContext",
     "MetricError",
@@ -55,14 +69,20 @@ __all__ = [
     "dominant_frequency",
     "evaluate_metrics",
     "fdi",
+    "fdi_undefined_note",
+    "fit_notes",
     "flicker_index",
     "fmi",
     "get_metric",
+    "is_off_level",
     "measured_references",
     "metric_names",
     "mmp",
+    "mmp_reference_note",
     "off_level",
     "on_level",
+    "on_reference_far",
+    "on_reference_kinds",
     "percent_flicker",
     "phase_averaged",
     "references",

@@ -17,6 +17,7 @@ import numpy.typing as npt
 
 from .light_side import dominant_frequency
 from .p2020 import fdi, fmi, mmp
+from .reference_fit import is_off_level
 from .registry import MetricContext, register_metric
 
 __all__: list[str] = []
@@ -32,11 +33,16 @@ def _fmi(x: Series, ctx: MetricContext) -> Any:
 
 @register_metric("fdi")
 def _fdi(x: Series, ctx: MetricContext) -> Any:
-    """Flicker detection index against X_ref,off (eq. 2); NaN without an off reference."""
+    """Flicker detection index against X_ref,off (eq. 2); NaN where X_ref,off is no off level.
+
+    NaN without an off reference, and where the series' mean is not distinguishable from
+    X_ref,off by FDI's own Weber test (:func:`~flickervideo.metrics.reference_fit.is_off_level`).
+    """
     if ctx.x_ref_off is None:
         return np.full(x.shape[1:], np.nan)
     off = np.maximum(np.asarray(ctx.x_ref_off, dtype=np.float64), 0.0)
-    return fdi(x, x_ref_off=off, threshold=ctx.threshold)
+    value = fdi(x, x_ref_off=off, threshold=ctx.threshold)
+    return np.where(is_off_level(x, x_ref_off=off, threshold=ctx.threshold), value, np.nan)
 
 
 @register_metric("mmp")

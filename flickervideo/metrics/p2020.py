@@ -88,6 +88,11 @@ def fdi(x: npt.ArrayLike, *, x_ref_off: npt.ArrayLike, threshold: float = 0.1) -
     (x - x_ref_off) / x_ref_off >= threshold. With ``x_ref_off = 0`` every frame with x > 0 is
     distinguishable (the limit of the Weber contrast), never a NaN.
 
+    This is the paper's equation for any reference. Whether ``x_ref_off`` is an off level for
+    the series at all is not its business: the built-in ``fdi`` metric (which ``render``,
+    ``measure`` and the sweeps call) gives NaN where the series' mean is not distinguishable
+    from it (:func:`~flickervideo.metrics.reference_fit.is_off_level`), where this gives 0.
+
     Parameters
     ----------
     x : (F, ...) array_like

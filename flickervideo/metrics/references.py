@@ -4,7 +4,8 @@ Exports :data:`MMP_REFERENCES`, :func:`off_level`, :func:`on_level`, :func:`dc_e
 :func:`segment_mean`, :func:`x_ref_on`, :func:`saturated`, and :class:`Reference` with
 :func:`references`, the one place where ``render``, ``measure`` and ``study`` take the
 references of a set of series: from stretches of frames, from reference ROIs, from the light
-model, or the segment mean.
+model, or the segment mean; :func:`on_reference_kinds` names each series' X_ref,on by what it
+is (an on-level patch, a DC-equivalent patch, another patch, a stretch, the segment mean).
 
 The seed paper's Discussion shows that the MMP result hinges on X_ref,on. The project offers
 three references side by side and names the one behind every number:
@@ -35,12 +36,14 @@ from ..light.base import Light
 
 __all__ = [
     "MMP_REFERENCES",
+    "SAME_LEVEL_RTOL",
     "Reference",
     "References",
     "dc_equivalent",
     "measured_references",
     "off_level",
     "on_level",
+    "on_reference_kinds",
     "references",
     "saturated",
     "segment_mean",
@@ -146,12 +149,14 @@ class Reference:
     ``kind`` is ``"frames"`` (a stretch of frames of each series), ``"roi"`` (a reference
     series over the measured frames), ``"segment_mean"`` (each series over the measured frames)
     or the name of a model reference (``"off_level"``, ``"on_level"``, ``"dc_equivalent"``);
-    ``source`` says it in words, for outputs.
+    ``source`` says it in words, for outputs; ``label`` names it as ``x_ref_on_kind`` does
+    (``"frames A:B"``, ``"patch NAME"``, ``"segment_mean"``, or the model reference's name).
     """
 
     values: npt.NDArray[np.float64]
     kind: str
     source: str
+    label: str = ""
 
 
 @dataclass(frozen=True)
@@ -219,12 +224,17 @@ def references(
     def stretch(ab: Sequence[int], what: str) -> Reference:
         a, b = int(ab[0]), int(ab[1])
         return Reference(
-            x_all[a:b].mean(axis=0), what, f"mean of each ROI over frames {a}..{b - 1}"
+            x_all[a:b].mean(axis=0),
+            what,
+            f"mean of each ROI over frames {a}..{b - 1}",
+            f"frames {a}:{b}",
         )
 
     def patch(cols: Sequence[int], name: str | None) -> Reference:
         values = np.array([x[:, c].mean() for c in cols])
-        return Reference(values, "roi", f"mean of ROI {name!r} over the measured frames")
+        return Reference(
+            values, "roi", f"mean of ROI {name!r} over the measured frames", f"patch {name}"
+        )
 
     off = None
     if off_frames is not None:
@@ -240,6 +250,7 @@ def references(
             x.mean(axis=0),
             "segment_mean",
             "segment mean (mean of each ROI over the measured frames)",
+            "segment_mean",
         )
     model = {} if light is None else _model_references(light, exposure_ms, scale, ceiling, n)
     return References(off, on, model)
@@ -288,5 +299,45 @@ def _model_references(
         ("dc_equivalent", light.mean(), "exposure x the light's time average"),
     ):
         value = min(scale * e * level, ceiling)  # a reference patch sees the same pixel
-        out[kind] = Reference(np.full(n, value), kind, text)
+        out[kind] = Reference(np.full(n, value), kind, text, kind)
+    return out
+
+
+#: Relative tolerance of "equals" in :func:`on_reference_kinds`: a patch fully inside its
+#: light, the same light, agree to float32 weights and float64 sums (about 1e-7).
+SAME_LEVEL_RTOL = 1e-6
+
+
+def on_reference_kinds(
+    on: Reference,
+    *,
+    on_level: npt.ArrayLike | None = None,
+    dc_equivalent: npt.ArrayLike | None = None,
+) -> list[str]:
+    """Each series' X_ref,on named by what it is (the ``x_ref_on_kind`` of the outputs).
+
+    A reference patch (``on.kind == "roi"``) is ``"on_level_patch"`` for a series when its
+    level equals ``on_level`` (the signal of the series' watched light at its on level, as the
+    patch records it: exposure x on level in au), ``"dc_equivalent_patch"`` when it equals
+    ``dc_equivalent`` (the same at the light's time average), else ``"patch NAME"``; equal
+    within :data:`SAME_LEVEL_RTOL`. Any other reference is named by its label
+    (``"frames A:B"``, ``"segment_mean"``).
+
+    Parameters
+    ----------
+    on : Reference
+        X_ref,on of n series.
+    on_level, dc_equivalent : (n,) array_like, optional
+        Unknown (NaN, or not given) where no light model is known: the patch keeps its name.
+    """
+    n = np.asarray(on.values).size
+    if on.kind != "roi":
+        return [on.label] * n
+    out = [on.label] * n
+    for kind, level in (("dc_equivalent_patch", dc_equivalent), ("on_level_patch", on_level)):
+        if level is None:
+            continue
+        ref = np.broadcast_to(np.asarray(level, dtype=np.float64), (n,))
+        same = np.isclose(np.asarray(on.values).reshape(-1), ref, rtol=SAME_LEVEL_RTOL, atol=0)
+        out = [kind if hit else k for k, hit in zip(out, same, strict=True)]
     return out

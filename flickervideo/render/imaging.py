@@ -78,8 +78,17 @@ class Imaging(abc.ABC):
         """EXR header attributes shared by every frame."""
 
     @abc.abstractmethod
-    def truth_stats(self, mean_au: float, series: npt.NDArray[np.float64]) -> dict[str, Any]:
-        """Ground-truth statistics of one ROI: its exact series (F, E) over the measured frames."""
+    def truth_stats(
+        self, series: npt.NDArray[np.float64], *, mean: npt.NDArray[np.float64], long_run: float
+    ) -> dict[str, Any]:
+        """Ground-truth statistics of one ROI: its exact series (F, E) over the measured frames.
+
+        The mean (``mean``, (E,): taken with every ROI's over axis 0, as the segment mean of
+        the metrics is, so that the two are the same float), minimum and maximum are the
+        series' (frames ``measure.start_frame`` to the last, what the metrics count);
+        ``long_run`` is the light-side time average through the ROI's weights (the first
+        exposure's, before its sensitivity), recorded under a name that says so.
+        """
 
     def check_formats(self, formats: Sequence[str]) -> None:  # noqa: B027 - optional hook
         """Refuse formats this imaging cannot write (``ParameterError``)."""
@@ -144,9 +153,16 @@ class AuImaging(Imaging):
     def exr_attributes(self) -> dict[str, Any]:  # noqa: D102
         return {"flickervideo.unit": "au (level x ms)"}
 
-    def truth_stats(self, mean_au: float, series: npt.NDArray[np.float64]) -> dict[str, Any]:  # noqa: D102
+    def truth_stats(  # noqa: D102
+        self, series: npt.NDArray[np.float64], *, mean: npt.NDArray[np.float64], long_run: float
+    ) -> dict[str, Any]:
         x = series[:, 0]
-        return {"mean_au": mean_au, "min_au": float(np.min(x)), "max_au": float(np.max(x))}
+        return {
+            "mean_au": float(mean[0]),
+            "min_au": float(np.min(x)),
+            "max_au": float(np.max(x)),
+            "light_long_run_mean_au": long_run,
+        }
 
 
 @dataclass(frozen=True)
@@ -267,20 +283,24 @@ class PhysicalImaging(Imaging):
             out[f"flickervideo.saturation_dn.e{e}"] = saturation_code(params)
         return out
 
-    def truth_stats(self, mean_au: float, series: npt.NDArray[np.float64]) -> dict[str, Any]:
-        """Per exposure: mean (time average), minimum and maximum electrons; full well; clipping.
+    def truth_stats(
+        self, series: npt.NDArray[np.float64], *, mean: npt.NDArray[np.float64], long_run: float
+    ) -> dict[str, Any]:
+        """Per exposure: mean, minimum and maximum electrons of the series; full well; clipping.
 
-        ``mean_au`` is the first exposure's mean photo-electrons before its sensitivity;
-        exposure x sensitivity scale it to each exposure's.
+        ``long_run`` is the first exposure's long-run mean photo-electrons before its
+        sensitivity; exposure x sensitivity scale it to each exposure's
+        (``light_long_run_mean_electrons``).
         """
         cam, sens, pixels = self.scene.camera, self.scene.sensitivities, self.sensor.pixels
         n = len(pixels)
         return {
-            "mean_electrons": [
-                mean_au * cam.exposures_ms[e] * sens[e] / cam.exposures_ms[0] for e in range(n)
-            ],
+            "mean_electrons": [float(v) for v in mean],
             "min_electrons": [float(np.min(series[:, e])) for e in range(n)],
             "max_electrons": [float(np.max(series[:, e])) for e in range(n)],
+            "light_long_run_mean_electrons": [
+                long_run * cam.exposures_ms[e] * sens[e] / cam.exposures_ms[0] for e in range(n)
+            ],
             "full_well_e": [p.full_well_e for p in pixels],
             "saturates": [
                 bool(np.max(series[:, e]) >= p.full_well_e) for e, p in enumerate(pixels)

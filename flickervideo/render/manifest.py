@@ -4,14 +4,16 @@ Exports :class:`ManifestWriter`. It receives every frame's exact ROI means like 
 receives its planes, and on :meth:`~ManifestWriter.close` writes the records; each part of
 ``run.json`` comes from the stage that knows it: the resolved scene, the camera's timing, each
 writer's description of its output, the imaging's signal unit and own sections, the ground
-truth of every ROI with the metrics of its exact series, and ``notes``: what the scene changed
-from its file (a shortened render's measurement settings, also in ``rois.json``, where
-``measure`` finds them) and ROIs without a single frequency.
+truth of every ROI (the statistics and metrics of its exact series over the measured frames),
+and ``notes``: what the scene changed from its file (a shortened render's measurement settings,
+also in ``rois.json``, where ``measure`` finds them), ROIs without a single frequency, and ROIs
+whose references make FDI undefined or MMP low (:func:`~flickervideo.metrics.fit_notes`).
 """
 
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -21,7 +23,16 @@ import numpy.typing as npt
 from ..io.outkind import OutputKind
 from ..io.provenance import provenance, write_json
 from ..io.writers import WRITERS, FramePlanes, WritePlan, Writer
-from ..metrics import Metric, MetricContext, evaluate_metrics, get_metric, measured_references
+from ..metrics import (
+    Metric,
+    MetricContext,
+    Reference,
+    evaluate_metrics,
+    fit_notes,
+    get_metric,
+    measured_references,
+    on_reference_kinds,
+)
 from .plan import RenderPlan
 from .truth import RoiTruth
 
@@ -126,6 +137,7 @@ class ManifestWriter(Writer):
             outputs[cls.record_key] = (
                 cls.describe(self._write_plan) if fmt in self.formats else None
             )
+        rois, fit = self._truth_entries()
         return {
             "kind": "flickervideo render",
             "scene": scene.resolved,
@@ -137,10 +149,10 @@ class ManifestWriter(Writer):
             "sources": list(plan.names),
             "ground_truth": {
                 "start_frame": scene.measure.start_frame,
-                "rois": self._truth_entries(),
+                "rois": rois,
                 "series": f"groundtruth.csv: exact ROI mean per frame ({imaging.unit}, float64)",
             },
-            "notes": self.notes,
+            "notes": [*self.notes, *fit],
             "threads": self.threads,
             **provenance(command=self.command),
             **imaging.record(),
@@ -168,9 +180,11 @@ class ManifestWriter(Writer):
             "... + exposure_e]",
         }
 
-    def _truth_entries(self) -> list[dict[str, Any]]:
+    def _truth_entries(self) -> tuple[list[dict[str, Any]], list[str]]:
+        """Each ROI's ground truth, and the notes on its references (:func:`fit_notes`)."""
         scene = self.plan.scene
         start = scene.measure.start_frame
+        means = self.series[start:].mean(axis=0)  # (n_roi, E), as the segment mean is taken
         out = []
         for j, name in enumerate(self.truth.names):
             t = self.truth.entries[name]
@@ -181,17 +195,22 @@ class ManifestWriter(Writer):
                     "light_share": t["main_source_share"],
                     "fundamental_hz": t["fundamental_hz"],
                     "apparent_frequency_hz": t["apparent_frequency_hz"],
-                    **self.plan.imaging.truth_stats(t["mean_au"], self.series[start:, j, :]),
+                    **self.plan.imaging.truth_stats(
+                        self.series[start:, j, :],
+                        mean=means[j],
+                        long_run=t["light_long_run_mean"],
+                    ),
                 }
             )
-        self._add_metrics(out)
-        return out
+        return out, self._add_metrics(out)
 
-    def _add_metrics(self, entries: list[dict[str, Any]]) -> None:
+    def _add_metrics(self, entries: list[dict[str, Any]]) -> list[str]:
         """The metrics of the exact series, from the registry, with the scene's measure defaults.
 
-        FMI always; FDI with an off reference; MMP with the on reference (or the segment mean);
-        and the render's extra metrics by output name.
+        FMI always; FDI with an off reference (null where it is no off level: ``fdi_note``
+        says why); MMP with the on reference (or the segment mean), named by ``x_ref_on_kind``
+        (``mmp_note`` when it is far from the series' mean); and the render's extra metrics by
+        output name. Returns the notes on the references for the whole render.
         """
         m = self.plan.scene.measure
         names = self.truth.names
@@ -209,18 +228,46 @@ class ManifestWriter(Writer):
         )
         builtin = [get_metric(n) for n in ("fmi", "fdi", "mmp")]
         values = evaluate_metrics(builtin + list(self.metrics), x, ctx)
-        on_kind = "segment_mean" if on.kind == "segment_mean" else "reference"
+        kinds = on_reference_kinds(on, **self._light_levels(on))
+        fit = fit_notes(x, names, off=off, on=on, threshold=m.threshold, delta=m.delta,
+                        kinds=kinds)  # fmt: skip
         for j, e in enumerate(entries):
             e["fmi"] = float(values["fmi"][j])
             if off is not None:
                 e["x_ref_off"] = float(off.values[j])
-                e["fdi"] = float(values["fdi"][j])
+                fdi = float(values["fdi"][j])
+                e["fdi"] = fdi if math.isfinite(fdi) else None  # JSON: null, never NaN
+                e["fdi_note"] = fit.fdi[j]
             e["x_ref_on"] = float(on.values[j])
-            e["x_ref_on_kind"] = on_kind
+            e["x_ref_on_kind"] = kinds[j]
             e["mmp"] = float(values[f"mmp_{on.kind}"][j])
+            e["mmp_note"] = fit.mmp[j]
             for key, v in values.items():
                 if key not in ("fmi", "fdi", f"mmp_{on.kind}"):
                     e[key] = v[j].item()
+        return fit.notes
+
+    def _light_levels(self, on: Reference) -> dict[str, list[float]]:
+        """Each ROI's watched light at its on level and time average, as the on patch records it.
+
+        Exposure x the light's maximum (mean) x the first exposure's sensitivity x the patch
+        ROI's weight of its own light (1 in au for a patch inside its light; electrons per au
+        in a physical scene): what the patch holds when it is lit at that level
+        (:func:`~flickervideo.metrics.on_reference_kinds`). Empty without a patch.
+        """
+        patch = self.plan.scene.measure.reference_on_roi
+        if on.kind != "roi" or patch is None:
+            return {}
+        scene, entries = self.plan.scene, self.truth.entries
+        scale = (
+            scene.camera.exposure_ms * scene.sensitivities[0] * entries[patch]["main_source_share"]
+        )
+        lights = [self.plan.sources[self.plan.names.index(entries[n]["main_source"])]
+                  for n in self.truth.names]  # fmt: skip
+        return {
+            "on_level": [scale * float(light.maximum()) for light in lights],
+            "dc_equivalent": [scale * float(light.mean()) for light in lights],
+        }
 
     def _write_series(self, path: Any) -> None:
         names, series = self.truth.names, self.series

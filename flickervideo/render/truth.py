@@ -4,7 +4,8 @@ Exports :class:`RoiTruth` and :func:`roi_ground_truth`. The mean of an ROI in fr
 sum over sources and rows of H[s, k, r] x w[s, r] / area, where w[s, r] sums source s's weight
 over the ROI's columns in row r: exact, and computed from the row integrals that make the frame.
 Per ROI it also records the light with most weight in it, that light's share, its fundamental
-and the apparent (beat) frequency at the frame rate, and the time-averaged signal. The
+and the apparent (beat) frequency at the frame rate, and the light's long-run time-averaged
+signal through the ROI (not the video's mean: the manifest takes that from the exact series). The
 frequencies are those of the segment the ROI is measured on: the light over the measured
 stretch (its rows' exposures from ``measure.start_frame`` to the last frame), a schedule's
 segment even when the whole schedule has no period; a stretch over segments of different
@@ -68,8 +69,10 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
 
     Each entry holds ``weights`` (the sources with weight in the ROI and their (R,) row
     weights: the exact mean of a frame is ``sum(h[s] . w for s, w in weights) / area``),
-    ``area``, the time-averaged signal ``mean_au`` (exposure x each source's time average x its
-    mean weight in the ROI), ``main_source`` (the light with most weight) and its
+    ``area``, ``light_long_run_mean`` (exposure x each source's long-run time average x its
+    mean weight in the ROI: au, or the first exposure's electrons before its sensitivity; a
+    schedule's time average is its last segment's, so this is not the mean of the video),
+    ``main_source`` (the light with most weight) and its
     ``main_source_share``, ``fundamental_hz`` and ``apparent_frequency_hz`` of the main source
     over the measured stretch, and ``frequency_note`` (None, or why there is no frequency).
     """
@@ -89,7 +92,7 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
         out[roi.name] = {
             "weights": w,
             "area": area,
-            "mean_au": float(cam.exposure_ms * np.sum(share * means)),
+            "light_long_run_mean": float(cam.exposure_ms * np.sum(share * means)),
             "main_source": plan.names[main],
             "main_source_share": float(share[main]),
             "fundamental_hz": f0,

@@ -31,6 +31,7 @@ from .aggregate import (
     pair_grid,
 )
 from .engine import SweepPlan
+from .undefined import with_fdi_undefined
 
 __all__ = ["user_outputs", "write_report"]
 
@@ -151,6 +152,7 @@ def write_report(plan: SweepPlan, folder: Path) -> list[str]:
             save(_agreement_figure(items), f"agreement_{u}.png")
             tests.append(items)
     text = _summary(plan, overall(results, metrics), tests, written)
+    text = with_fdi_undefined(text, plan, results)  # how many configurations, and why
     (folder / "summary.md").write_text(text, encoding="utf-8")
     return [*written, "summary.md"]
 
