@@ -290,3 +290,10 @@ def test_sweep_fdi_is_nan_where_the_light_hardly_leaves_its_off_level(tmp_path):
     summary = (folder / "summary.md").read_text(encoding="utf-8")
     section = summary.split("## Metrics over all configurations\n")[1].split("\n## ")[0]
     assert "FDI undefined for 1 of 2 configurations: X_ref,off (the light's off level)" in section
+
+
+def test_mmp_note_cites_the_paper_only_for_a_reference_above_the_mean():
+    above = mmp_reference_note(["a"], [1.5], reference="r", delta=0.1)
+    below = mmp_reference_note(["a"], [0.5], reference="r", delta=0.1)
+    assert "the seed paper's finding about the on-level reference" in above
+    assert "seed paper" not in below and "(X_ref,on is 0.5x its mean)" in below

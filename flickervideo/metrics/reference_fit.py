@@ -47,9 +47,10 @@ __all__ = [
 
 #: How to give FDI an off reference that is an off level (the note's advice).
 OFF_REFERENCE_HOW = (
-    "give an off reference where the lamp is off: measure.reference_off_frames over a stretch "
-    "where it is off, measure.reference_off_roi naming an off patch, or --reference-off-frames "
-    "A:B / --reference-off-roi NAME on measure"
+    "so is an off stretch where the lamp is lit, or a reference patch as bright as the ROI; give "
+    "an off reference where the lamp is off: measure.reference_off_frames over a stretch where "
+    "it is off, measure.reference_off_roi naming an off patch, or --reference-off-frames A:B / "
+    "--reference-off-roi NAME on measure"
 )
 #: Series named in a note before "and N more".
 _NAMED = 4
@@ -155,15 +156,14 @@ def fdi_undefined_note(
     threshold : float
         FDI's Weber threshold.
     how : str
-        How to give an off reference instead.
+        What else is no off level, and how to give one instead (:data:`OFF_REFERENCE_HOW`).
     """
     what = series if isinstance(series, str) else _named(list(series))
     return (
         f"FDI undefined for {what}: X_ref,off ({reference}) is no off level there, the series' "
         f"mean over the measured frames being less than the threshold ({100 * threshold:g} %) "
-        f"above it by FDI's own Weber test ((mean - X_ref,off) / X_ref,off < {threshold:g}: an "
-        f"off stretch where the lamp is lit, or a reference as bright as the ROI), so FDI "
-        f"cannot tell whether the lamp is seen; {how}"
+        f"above it by FDI's own Weber test ((mean - X_ref,off) / X_ref,off < {threshold:g}), "
+        f"so FDI cannot tell whether the lamp is seen; {how}"
     )
 
 
@@ -197,13 +197,17 @@ def mmp_reference_note(
         parts.append(f"{n!r} (X_ref,on is {r:.3g}x its mean{kind})")
     more = len(names) - _NAMED
     what = ", ".join(parts) + (f" and {more} more" if more > 0 else "")
+    paper = (
+        "the seed paper's finding about the on-level reference (a PWM lamp's signal stays "
+        "below exposure x its on level): "
+        if any(r > 1 for r in ratios)
+        else ""
+    )
     return (
         f"MMP is low because of X_ref,on, not the flicker, for {what}: X_ref,on ({reference}) "
         f"is farther than delta ({100 * delta:g} %) from the series' mean, and MMP counts the "
-        f"frames within delta x X_ref,on of X_ref,on; the seed paper's finding about the "
-        f"on-level reference (a PWM lamp's signal stays below exposure x its on level): a "
-        f"DC-equivalent reference or the segment mean measures the flicker instead; see "
-        f"README, 'Which X_ref,on'"
+        f"frames within delta x X_ref,on of X_ref,on; {paper}a DC-equivalent reference or the "
+        f"segment mean measures the flicker instead; see README, 'Which X_ref,on'"
     )
 
 

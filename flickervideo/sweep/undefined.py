@@ -25,7 +25,7 @@ _SECTION = "## Metrics over all configurations\n"
 #: Why X_ref,off of a sweep can be no off level, and what to change.
 _HOW = (
     "in a sweep X_ref,off is the light's own off level (exposure x its minimum) through the "
-    "pixel, so this is a light whose mean stays that close to its minimum (a low duty cycle "
+    "pixel, so these are lights whose mean stays that close to their minimum (a low duty cycle "
     "over a bright off level, or a finite video that rarely catches the pulses); a darker off "
     "level (light.offset) gives FDI a black or distinguishable reference"
 )
