@@ -42,6 +42,7 @@ from .directions import output_directions
 from .engine import SweepPlan
 from .figures import ORIENTATION, agreement_figure, line_figure, map_figure, rho_text
 from .spec import metric_spec
+from .undefined import with_fdi_undefined
 
 __all__ = ["BUILTIN_OUTPUTS", "Contents", "report_contents", "user_outputs", "write_report"]
 
@@ -159,6 +160,7 @@ def write_report(
     if timing is not None:
         timing.finish()
     text = _summary(plan, contents, written, timing)
+    text = with_fdi_undefined(text, plan, folder / "results")  # how many configurations, and why
     (folder / "summary.md").write_text(text, encoding="utf-8")
     return [*written, "summary.md"]
 
