@@ -13,14 +13,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from ...io.frame_source import FrameSource
-from ...io.frames import open_frames
 from . import figures as fig
 from .page import esc, figure, notes
 
@@ -93,10 +91,12 @@ class Banding:
 
 
 def banding_data(
-    folder: Path, scene: Any, run: dict[str, Any], *, phase: Callable[..., Callable[[], None]]
+    src: FrameSource, scene: Any, run: dict[str, Any], *, phase: Callable[..., Callable[[], None]]
 ) -> Banding:
-    """Read the streak images of the render in ``folder``: one pass over its frames.
+    """Read the streak images of a render from its frames ``src``: one pass over them.
 
+    ``src`` is the output its page measures (the EXR frames, or a video decoded as ``measure``
+    decodes it), so that the bands are seen in the values the metrics are taken on.
     ``phase("banding images", frames, "frame")`` hears of the pass (none without a light).
     """
     from ...render.plan import plan_render
@@ -105,7 +105,6 @@ def banding_data(
     boxes = light_boxes(plan)
     if not boxes:
         return Banding({}, [], {}, {})
-    src = open_frames(folder)
     data = streaks(src, boxes, progress=phase("banding images", src.n_frames, "frame"))
     rois = run.get("ground_truth", {}).get("rois", [])
     freq = {r.get("light"): r.get("fundamental_hz") for r in rois}

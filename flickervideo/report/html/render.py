@@ -1,9 +1,11 @@
 """The page of a render folder: the video with its ROIs, the truth beside the measurement.
 
 Exports :func:`render_page`. The render's exact ground truth (``run.json``, ``groundtruth.csv``)
-is shown beside what ``measure`` reads back from its frames (the EXR frames: linear); the
-scene, rebuilt from its resolved copy in ``run.json``, gives the timing diagram and the lights'
-boxes for the banding view. A physical render adds each exposure's saturation and the merge.
+is shown beside what ``measure`` reads back from its written output: the EXR frames (linear),
+else ``video_lossless.mkv``, else ``video.mp4`` (:mod:`.outputs`, which says what the values
+then are); the scene, rebuilt from its resolved copy in ``run.json``, gives the timing diagram
+and the lights' boxes for the banding view. A physical render adds each exposure's saturation
+and the merge (its raw exposures only from the EXR frames, which alone hold them).
 """
 
 from __future__ import annotations
@@ -14,9 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from ...io.frames import open_frames
+from ...io.frame_source import FrameSource
 from . import figures as fig
 from .banding import banding_data, banding_section
+from .outputs import RenderOutput, render_output
 from .page import Page, cell, facts, figure, notes, table
 from .sources import measure_folder, player, read_json, read_series, rebuild_scene, relative_url
 
@@ -36,28 +39,32 @@ def _quiet(label: str, total: int, unit: str) -> Callable[[], None]:
 def render_page(folder: Path, out: Path, *, progress: Phase | None = None) -> str:
     """The HTML page of the render in ``folder``, to be written at ``out``.
 
-    ``progress`` hears of each pass in turn, with its own count: ``measuring frames`` (every
-    frame, once), ``banding images`` (every frame again, for the streak images), ``exposure
-    frames`` (a physical render: the frames up to the one its exposures are shown of) and
-    ``figures`` (every figure of the page).
+    The frames measured are those of the best output the folder holds (:mod:`.outputs`):
+    every pass reads that one. ``progress`` hears of each pass in turn, with its own count:
+    ``measuring frames`` (every frame, once), ``banding images`` (every frame again, for the
+    streak images), ``exposure frames`` (a physical render with EXR frames: the frames up to
+    the one its exposures are shown of) and ``figures`` (every figure of the page).
     """
     phase = progress or _quiet
     run = read_json(folder / "run.json")
     rois_json = read_json(folder / "rois.json")
     truth = read_series(folder / "groundtruth.csv")
-    said: list[str] = list(run.get("notes") or [])
+    physical = any(k.endswith(".e0") for k in truth)
+    output = render_output(folder, run, physical=physical)
+    said: list[str] = [output.about] if output.about else []
+    said += list(run.get("notes") or [])
     scene, why = rebuild_scene(run, folder)
     said += [why] if why else []
-    n_frames = open_frames(folder).n_frames
-    result, why = measure_folder(folder, progress=phase("measuring frames", n_frames, "frame"))
+    src = output.open()
+    n_frames = src.n_frames
+    result, why = measure_folder(output.path, progress=phase("measuring frames", n_frames, "frame"))
     said += [why] if why else []
     if result is not None:
         said += [f"measured: {n}" for n in result.notes]
     cam = run.get("scene", {}).get("camera", {})
     timing = run.get("timing", {})
-    physical = any(k.endswith(".e0") for k in truth)
-    banding = None if scene is None else banding_data(folder, scene, run, phase=phase)
-    shown = _exposure_frame(folder, result, phase) if physical else None
+    banding = None if scene is None else banding_data(src, scene, run, phase=phase)
+    shown = _exposure_frame(src, result, phase) if physical and output.exr else None
     n_figures = (
         1
         + (1 + bool(shown and shown[1]) if physical else 0)
@@ -74,12 +81,13 @@ def render_page(folder: Path, out: Path, *, progress: Phase | None = None) -> st
         f"Render: {run.get('scene', {}).get('name', folder.name)}",
         f"{folder}: what the camera recorded, its exact truth and what measure reads back",
     )
-    page.add("overview", "Overview", _overview(run, cam, timing) + notes(said))
-    page.add("video", "Video and ROIs", _video(folder, out, run, rois_json, cam, timing))
+    page.add("overview", "Overview", _overview(run, cam, timing, output) + notes(said))
+    page.add("video", "Video and ROIs", _video(folder, out, src, output, rois_json, cam, timing))
     page.add("rois", "ROIs: exact and measured", _roi_table(run, result, physical))
-    page.add("series", "Series", _series(run, truth, result, timing, physical, draw))
+    scale = output.scale(src)
+    page.add("series", "Series", _series(run, truth, result, timing, physical, scale, draw))
     if physical:
-        page.add("exposures", "Exposures", _exposures(run, truth, shown, draw))
+        page.add("exposures", "Exposures", _exposures(run, truth, shown, output, draw))
     if scene is not None and banding is not None:
         page.add("timing", "Timing", _timing(scene, draw))
         page.add("banding", "Banding", banding_section(banding, run, draw=draw))
@@ -89,7 +97,9 @@ def render_page(folder: Path, out: Path, *, progress: Phase | None = None) -> st
     )
 
 
-def _overview(run: dict[str, Any], cam: dict[str, Any], timing: dict[str, Any]) -> str:
+def _overview(
+    run: dict[str, Any], cam: dict[str, Any], timing: dict[str, Any], output: RenderOutput
+) -> str:
     exposures = timing.get("exposures_ms") or [timing.get("exposure_ms")]
     return facts(
         [
@@ -109,6 +119,7 @@ def _overview(run: dict[str, Any], cam: dict[str, Any], timing: dict[str, Any]) 
             ),
             ("signal", run.get("signal_unit")),
             ("outputs", ", ".join(run.get("outputs", {}).get("formats", []))),
+            ("measured on", None if output.exr else output.name),
             ("command", " ".join(run.get("command") or [])),
         ]
     )
@@ -121,11 +132,13 @@ def _rois(rois_json: dict[str, Any]) -> list[tuple[str, int, int, int, int]]:
 def _video(
     folder: Path,
     out: Path,
-    run: dict[str, Any],
+    src: FrameSource,
+    output: RenderOutput,
     rois_json: dict[str, Any],
     cam: dict[str, Any],
     timing: dict[str, Any],
 ) -> str:
+    """The display video with the ROIs, or without one the first measured frame of ``src``."""
     w, h = int(cam.get("width", 0)), int(cam.get("height", 0))
     fps, n = float(timing.get("fps") or 30.0), int(timing.get("frames") or 1)
     video = folder / "video.mp4"
@@ -138,11 +151,7 @@ def _video(
             fps=fps,
             frames=n,
             rois=_rois(rois_json),
-        ) + (
-            '<p class="hint">The H.264 display video (sRGB-encoded, for the eye; the metrics '
-            "are measured on the linear frames).</p>"
-        )
-    src = open_frames(folder)
+        ) + _video_hint(output)
     frame = src.frame(min(int(rois_json.get("start_frame") or 0), src.n_frames - 1))
     return player(
         video=None,
@@ -154,8 +163,26 @@ def _video(
         rois=_rois(rois_json),
     ) + (
         '<p class="hint">This render has no video.mp4 (render with --format mp4 for one): '
-        "its first measured frame, scaled to its own range.</p>"
+        f"its first measured frame{_of(output)}, scaled to its own range.</p>"
     )
+
+
+def _video_hint(output: RenderOutput) -> str:
+    """What the display video is for, and what the metrics are measured on."""
+    if output.exr:
+        on = "on the linear frames"
+    elif output.name == "video.mp4":
+        on = "on this video, its codes decoded to linear light: see the notes above"
+    else:
+        on = f"on {output.name}: see the notes above"
+    return (
+        '<p class="hint">The H.264 display video (sRGB-encoded, for the eye; the metrics '
+        f"are measured {on}).</p>"
+    )
+
+
+def _of(output: RenderOutput) -> str:
+    return "" if output.exr else f" (of {output.name})"
 
 
 def _measured(result: Any) -> dict[str, dict[str, Any]]:
@@ -216,19 +243,29 @@ def _signals(result: Any, physical: bool) -> tuple[str, str, str]:
 
     In a physical render they are different signals: the light as the longest exposure
     collects it (the exact photo-electrons, before any saturation) against the camera's
-    merged output, where saturation and the HDR merge act.
+    merged output, where saturation and the HDR merge act (its MP4: tone-mapped too; its MKV:
+    exposure 0's raw codes, without the merge).
     """
+    video = None
+    if result is not None and result.source.get("kind") == "video":
+        video = Path(str(result.source["input"])).name
     if not physical:
-        said = (
-            "Exact: the light model's series (run.json); measured: measure on the written frames."
-        )
+        on = "the written frames" if video is None else video
+        said = f"Exact: the light model's series (run.json); measured: measure on {on}."
         return "", "", said
     channel = "output" if result is None else str(result.source["channel"])
+    what = {
+        None: "the written frames, the camera's merged output with saturation and the HDR "
+        "merge in it",
+        "video.mp4": "video.mp4, the camera's merged output with saturation and the HDR merge "
+        "in it, tone-mapped for display",
+        "video_lossless.mkv": "video_lossless.mkv, exposure 0's raw codes, with its saturation "
+        "and without the HDR merge",
+    }.get(video, f"{video}")
     said = (
         "Exact (light): the light's series as exposure 0 collects it, its exact photo-electrons "
-        f"before saturation (run.json); measured (camera {channel}): measure on the written "
-        "frames, the camera's merged output with saturation and the HDR merge in it. They are "
-        "different signals: they part where an exposure saturates."
+        f"before saturation (run.json); measured (camera {channel}): measure on {what}. They "
+        "are different signals: they part where an exposure saturates."
     )
     return " (light)", f" (camera {channel})", said
 
@@ -239,15 +276,22 @@ def _series(
     result: Any,
     timing: dict[str, Any],
     physical: bool,
+    scale: float | None,
     draw: _Draw,
 ) -> str:
+    """Each ROI's exact and measured series; the measured in run.json's unit (times ``scale``).
+
+    Without a known ``scale`` (codes of a video whose white is not recorded) both are drawn
+    over their own means, as in a physical render.
+    """
     names = [r["name"] for r in run.get("ground_truth", {}).get("rois", [])]
     fps = float(timing.get("fps") or 30.0)
     measured: dict[str, Any] = {}
     if result is not None:
         for j, e in enumerate(result.rois):
-            measured[e["name"]] = result.series.mean[:, j]
-    if physical:  # electrons of exposure 0 against DN of the merge: each over its own mean
+            x = result.series.mean[:, j]
+            measured[e["name"]] = x if scale in (1.0, None) else x * scale
+    if physical or scale is None:  # electrons against DN, or codes: each over its own mean
         exact = {n: _relative(truth.get(f"{n}.e0")) for n in names}
         measured = {n: _relative(v) for n, v in measured.items()}
         unit = "signal / its mean"
@@ -281,12 +325,12 @@ def _relative(v: Any) -> Any:
 _Shown = tuple[int, list[tuple[str, Any, float | None]]]
 
 
-def _exposure_frame(folder: Path, result: Any, phase: Phase) -> _Shown:
+def _exposure_frame(src: FrameSource, result: Any, phase: Phase) -> _Shown:
     """The frame where the first ROI's measured signal departs most from its median, by layer.
 
-    Frames are read in order up to it (a video is not seeked), each counted done.
+    ``src``: the EXR frames (they alone hold the raw exposures). Frames are read in order up
+    to it, each counted done.
     """
-    src = open_frames(folder)
     k = _worst_frame(result, src.n_frames)
     channels = [c for c in src.channels if c.startswith("raw.e")] + ["hdr"]
     done = phase("exposure frames", k + 1, "frame")
@@ -301,7 +345,11 @@ def _exposure_frame(folder: Path, result: Any, phase: Phase) -> _Shown:
 
 
 def _exposures(
-    run: dict[str, Any], truth: dict[str, Any], shown: _Shown | None, draw: _Draw
+    run: dict[str, Any],
+    truth: dict[str, Any],
+    shown: _Shown | None,
+    output: RenderOutput,
+    draw: _Draw,
 ) -> str:
     names = [r["name"] for r in run.get("ground_truth", {}).get("rois", [])]
     gt = {r["name"]: r for r in run.get("ground_truth", {}).get("rois", [])}
@@ -330,6 +378,14 @@ def _exposures(
             draw(fig.exposure_panels(images, frame=k)),
             f"Frame {k} (where the first ROI's measured signal departs most from its "
             "median): each raw exposure over its saturation, and the merged signal.",
+        )
+    if not output.exr:
+        body += notes(
+            [
+                "each raw exposure of a frame with its saturated pixels, and the merge, need "
+                f"the EXR frames (raw.e0, raw.e1, ..., hdr), which alone hold them; this render "
+                f"holds {output.name} (render with --format exr for them)"
+            ]
         )
     return body
 

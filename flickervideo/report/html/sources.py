@@ -1,8 +1,9 @@
 """What the pages read from an output folder: records, CSV series, the scene, a measurement.
 
 Exports :func:`read_json`, :func:`read_series`, :func:`relative_url`, :func:`rebuild_scene`,
-:func:`measure_folder` and :func:`player`. Each reader names the file it could not use; a page
-shows what it could read and says in a note what it could not.
+:func:`measure_folder`, :func:`player`, and :class:`RenderOutput` with :func:`render_output`
+(which of a render's written outputs its page measures, :mod:`.outputs`). Each reader names the
+file it could not use; a page shows what it could read and says in a note what it could not.
 """
 
 from __future__ import annotations
@@ -19,9 +20,19 @@ import numpy as np
 import numpy.typing as npt
 
 from ...errors import FlickerVideoError, InputError
+from .outputs import RenderOutput, render_output
 from .overlay import display_width, roi_overlay
 
-__all__ = ["measure_folder", "player", "read_json", "read_series", "rebuild_scene", "relative_url"]
+__all__ = [
+    "RenderOutput",
+    "measure_folder",
+    "player",
+    "read_json",
+    "read_series",
+    "rebuild_scene",
+    "relative_url",
+    "render_output",
+]
 
 
 def read_json(path: Path) -> Any:
@@ -75,7 +86,11 @@ def rebuild_scene(run: dict[str, Any], folder: Path) -> tuple[Any, str | None]:
 def measure_folder(
     path: Path, *, progress: Callable[[], None] | None = None
 ) -> tuple[Any, str | None]:
-    """``measure`` on a render folder's frames (its own ROIs and defaults), or None and why."""
+    """``measure`` of ``path`` with its render's ROIs and defaults, or None and why.
+
+    ``path`` is a render folder (its EXR frames) or one of its videos (the ``rois.json``
+    beside it), as ``flickervideo measure PATH`` measures it.
+    """
     from ...measure import measure, open_measurement
 
     try:
