@@ -8,6 +8,11 @@ row profile, with every frame of the MP4 as PyAV decodes it, and frame k is the 
 clicks sort the table. The README's test command installs ``chromium`` first
 (``tests/install-tools.sh``); without it these tests fail (they do not skip).
 
+A render written as MP4 only (no EXR frames: its page measures the video) loads as clean: its
+video plays (a click on play starts it: ``currentTime`` advances, or it ends, with no error),
+and its ROI table holds every ROI with every measured value, as ``metrics.json`` of
+``flickervideo measure`` of the same video has them.
+
 Nothing is cut off at any window width from 800 px: the page never scrolls sideways, a table
 wider than the page scrolls in its own box (overflow auto) whose scroll bar is in view (the box
 no taller than the window), no cell's or caption's text overflows its box (scrollWidth against
@@ -26,6 +31,8 @@ import numpy as np
 import pytest
 import yaml
 from _browser import Browser, Page
+from _cli import run_cli
+from _page_golden import render_case
 from matplotlib import image
 
 from flickervideo.measure import measure, open_measurement, write_measure_report
@@ -82,6 +89,16 @@ def folders(tmp_path_factory):
     out["sweep"] = run_sweep(sweep, root / "sweep", workers=1, report=write_sweep_report).folder
     write_report(out["sweep"])
     return out
+
+
+@pytest.fixture(scope="module")
+def mp4_only(tmp_path_factory):
+    """The tiny patch scene (40 x 30 px, 6 frames) rendered to MP4 only, its page and measure."""
+    root = tmp_path_factory.mktemp("mp4_only")
+    folder = render_case("patch_exr_mp4", root, formats=["mp4"])
+    write_report(folder)
+    assert run_cli(["measure", str(folder / "video.mp4"), "-o", str(root / "m")])[0] == 0
+    return folder, json.loads((root / "m" / "metrics.json").read_text(encoding="utf-8"))
 
 
 def _run(browser: Browser, scenario):
@@ -273,9 +290,9 @@ def _wide_table_page(path: Path) -> Path:
 
 
 @pytest.mark.parametrize("width", [800, 1024, 1280, 1920])
-def test_nothing_is_cut_off_at_any_width(browser, folders, tmp_path, width):
-    """The render pages (au and HDR), a measure page and the chart's 43 ROIs in a table."""
-    pages = [folders["banding_ac50"], folders["headlamp_hdr"], folders["measure_mp4"]]
+def test_nothing_is_cut_off_at_any_width(browser, folders, mp4_only, tmp_path, width):
+    """The render pages (au, HDR, MP4 only), a measure page and the chart's 43 ROIs in a table."""
+    pages = [folders["banding_ac50"], folders["headlamp_hdr"], folders["measure_mp4"], mp4_only[0]]
     paths = [f / "report.html" for f in pages] + [_wide_table_page(tmp_path / "wide.html")]
 
     async def check(page):
@@ -292,3 +309,34 @@ def test_nothing_is_cut_off_at_any_width(browser, folders, tmp_path, width):
     for path, got in seen:
         assert got["width"] <= width and got["tables"] >= 1, path
         assert got["bad"] == [], (path, got["bad"])
+
+
+PLAY = """new Promise(r => {
+  const v = document.querySelector('video');
+  const t0 = v.currentTime;
+  const done = () => r({moved: v.currentTime > t0 || v.ended, error: v.error && v.error.code});
+  v.addEventListener('ended', done, {once: true});
+  document.querySelector('[data-act=play]').click();
+  setTimeout(done, 1500);
+})"""
+TABLE = """Array.from(document.querySelectorAll('#roi-table tbody tr')).map(
+  r => Array.from(r.cells).map(c => c.dataset.v === undefined ? c.textContent : c.dataset.v))"""
+
+
+def test_an_mp4_only_render_page_plays_with_its_table_complete(browser, mp4_only):
+    folder, metrics = mp4_only
+
+    async def check(page):
+        await _open(page, folder / "report.html")
+        ready = await page.js(READY)
+        played = await page.js(PLAY)
+        return ready, played, await page.js(TABLE), await page.screenshot(), page.errors
+
+    ready, played, rows, png, errors = _run(browser, check)
+    assert errors == []
+    assert ready == 4 and played == {"moved": True, "error": None}
+    assert [r[0] for r in rows] == [e["name"] for e in metrics["rois"]] == ["led", "off", "on"]
+    for row, e in zip(rows, metrics["rois"], strict=True):
+        assert len(row) == 12 and row[11] == ("1" if e["saturated"] else "0"), row
+        assert [float(row[i]) for i in (5, 7, 9)] == [e["fmi"], e["fdi"], e["mmp"]]
+    _not_blank(png)

@@ -90,13 +90,13 @@ def videos(tmp_path_factory):
     """The au patch scene rendered to MP4 only and to MKV only, with a page and measure each."""
     root = tmp_path_factory.mktemp("videos")
     out = {}
+    real_png, real_streaks = figures.png, banding.streaks
     for fmt, name in (("mp4", "video.mp4"), ("mkv", "video_lossless.mkv")):
         folder = render_case("patch_exr_mp4", root / fmt, formats=[fmt])
         assert sorted(p.name for p in folder.iterdir()) == sorted(
             ["run.json", "rois.json", "groundtruth.csv", name]
         )
         drawn, streaks = [], []
-        real_png, real_streaks = figures.png, banding.streaks
 
         def png(fig, _drawn=drawn, **kw):
             _drawn.append(fig)
@@ -110,7 +110,7 @@ def videos(tmp_path_factory):
         with pytest.MonkeyPatch.context() as mp:
             mp.setattr(figures, "png", png)
             mp.setattr(banding, "streaks", streak)
-            rc, stdout, err = run_cli(["report", str(folder), "-q"])
+            rc, _, err = run_cli(["report", str(folder), "-q"])
         assert (rc, err) == (0, ""), err
         m = root / f"measure_{fmt}"
         rc, _, err = run_cli(["measure", str(folder / name), "-o", str(m)])

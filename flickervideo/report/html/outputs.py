@@ -93,10 +93,11 @@ def render_output(folder: Path, run: dict[str, Any], *, physical: bool) -> Rende
     """
     if (folder / "frames").is_dir():
         return RenderOutput(folder, "frames/")
-    outputs = run.get("outputs") if isinstance(run.get("outputs"), dict) else {}
+    outputs = run.get("outputs")
     for name in (_LOSSLESS, _DISPLAY):
         if (folder / name).is_file():
-            entry = outputs.get(name) if isinstance(outputs.get(name), dict) else {}
+            entry = outputs.get(name) if isinstance(outputs, dict) else None
+            entry = entry if isinstance(entry, dict) else {}
             white = _white(entry, name)
             about = _about(name, entry, white, physical)
             return RenderOutput(folder / name, name, None if physical else white, about)
