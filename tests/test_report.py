@@ -15,6 +15,8 @@ then reports done (the frames of the render, once per pass over them; one per fi
 
 from __future__ import annotations
 
+import base64
+import io
 import json
 import re
 from html.parser import HTMLParser
@@ -343,3 +345,37 @@ def test_the_cli_shows_a_line_per_pass(rendered):
         assert lines[0].startswith(f"report {name}: {label}: 0/{total} {unit} ")
         assert lines[-1].startswith(f"report {name}: {label}: {total}/{total} {unit} ")
         assert all(f"/{total} {unit} " in ln for ln in lines)  # one total per line, all along
+
+
+def test_a_figure_is_drawn_once_into_the_png_savefig_makes(monkeypatch):
+    """``figures.png`` draws a constrained figure once; ``savefig`` gives the same bytes.
+
+    ``savefig`` lays a figure with a layout engine out in a draw of its own (rendering
+    disabled) before the draw that makes the pixels; the page's figures need only the second.
+    The streak figure has a colour bar and the series grid a legend outside the axes, the
+    constrained layout's hardest cases here.
+    """
+    from matplotlib.figure import Figure
+
+    streak = np.add.outer(np.sin(np.arange(24.0) / 3), np.cos(np.arange(8.0)))
+    makers = [
+        lambda: figures.streak_figure(streak, r0=5, fps=30.0, name="led", unit="au"),
+        lambda: figures.series_grid(["a", "b"], 30.0, truth={"a": streak[0], "b": streak[1]},
+                                    measured={"a": streak[2]}, unit="au"),
+    ]  # fmt: skip
+    real_draw = Figure.draw
+    draws: list[Figure] = []
+
+    def draw(self, renderer):
+        draws.append(self)
+        return real_draw(self, renderer)
+
+    for make in makers:
+        buf = io.BytesIO()
+        make().savefig(buf, format="png", dpi=100, facecolor="white")
+        draws.clear()
+        with monkeypatch.context() as mp:
+            mp.setattr(Figure, "draw", draw)
+            uri = figures.png(make())
+        assert len(draws) == 1
+        assert base64.b64decode(uri.removeprefix("data:image/png;base64,")) == buf.getvalue()

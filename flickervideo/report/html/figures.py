@@ -90,9 +90,19 @@ def _limit_y(ax: Any, *series: npt.ArrayLike | None) -> None:
 
 
 def png(fig: Any, *, dpi: int = 100) -> str:
-    """The figure as a ``data:`` URI (PNG)."""
+    """The figure as a ``data:`` URI (PNG), at ``dpi`` on white.
+
+    Drawn by the Agg canvas itself, not ``savefig``: with a layout engine (every figure here
+    is constrained), ``savefig`` draws the figure once with rendering disabled to lay it out
+    and then again for the pixels, where the canvas lays it out within its one draw; the PNG
+    is byte for byte the same, in about three quarters of the time.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig.set_dpi(dpi)
+    fig.patch.set_facecolor("white")
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, facecolor="white")
+    FigureCanvasAgg(fig).print_png(buf)
     return png_uri(buf.getvalue())
 
 
