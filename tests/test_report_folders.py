@@ -334,3 +334,38 @@ def test_a_sampled_dataset_has_no_maps(dataset, tmp_path):
     text = page.read_text(encoding="utf-8")
     assert "a sampled dataset has no grid of keys to map" in text
     assert not [s for s in _parse(page).images if s.startswith("data:image/png")]
+
+
+def test_report_renders_makes_every_page_of_an_mp4_dataset(tmp_path):
+    """``report DIR --renders`` of a dataset rendered to MP4 only (as ``led_patch`` is)."""
+    spec = {"name": "tiny_mp4", "scene": SCENE, "formats": ["mp4"],
+            "axes": {"lights[name=led].source.frequency_hz": [90.5, 301]}}  # fmt: skip
+    (tmp_path / "d.yaml").write_text(yaml.safe_dump(spec, sort_keys=False), encoding="utf-8")
+    out = tmp_path / "tiny_mp4"
+    rc, _, err = run_cli(["dataset", str(tmp_path / "d.yaml"), "-o", str(out), "--workers", "1",
+                          "-q"])  # fmt: skip
+    assert rc == 0, err
+    rc, stdout, err = run_cli(["report", str(out), "--renders"])
+    assert (rc, stdout) == (0, f"wrote {out / 'report.html'}\n"), err
+    lines = [ln for ln in err.splitlines() if ln.startswith("report tiny_mp4: render pages: ")]
+    assert lines[0].startswith("report tiny_mp4: render pages: 0/2 pages ")
+    assert lines[-1].startswith("report tiny_mp4: render pages: 2/2 pages ")
+    page = out / "report.html"
+    links = {int(r[0][0]): r[0][2] for r in _body(_parse(page), "index-table")}
+    assert sorted(links) == [0, 1]
+    for i, href in links.items():
+        target = (page.parent / unquote(href)).resolve()
+        assert target == (out / "renders" / f"{i:06d}" / "report.html").resolve()
+        text = target.read_text(encoding="utf-8")  # the render's page, of its MP4
+        assert "<dt>measured on</dt><dd>video.mp4</dd>" in text
+    text = page.read_text(encoding="utf-8")
+    assert "2 of 2 render pages are made" in text
+    assert f"<code>flickervideo report {out} --renders</code> makes every render's page" in text
+
+
+def test_report_renders_of_another_folder_is_refused(dataset):
+    render = dataset / "renders" / "000001"
+    rc, out, err = run_cli(["report", str(render), "--renders", "-q"])
+    assert rc == 2 and out == "" and err.count("\n") == 1
+    assert "--renders makes the pages of a dataset's renders" in err and "render folder" in err
+    assert not (render / "report.html").exists()

@@ -1,13 +1,14 @@
 """The page of a dataset folder (``flickervideo dataset``): its index, its renders, its maps.
 
-Exports :func:`dataset_page`. What it shows:
+Exports :func:`dataset_page` and :func:`render_folders`. What it shows:
 
 - the index (``index/``, Parquet, read with pyarrow alone) as a sortable table, one row per
   configuration and ROI; each configuration id links to its render's page,
   ``renders/<id>/report.html`` (relative to the page), or, while that page is not made, to the
-  render's folder. The page does not make those pages: each measures its render's frames and
-  draws its figures, seconds a render, so a 64-render dataset would wait minutes for pages
-  nobody asked for; the page says how many are made and the command that makes the others;
+  render's folder. The page does not make those pages by itself: each measures its render's
+  output and draws its figures, seconds a render, so a 64-render dataset would wait minutes for
+  pages nobody asked for; the page says how many are made and that ``flickervideo report DIR
+  --renders`` makes them all first (each render folder, :func:`render_folders`, then this page);
 - the metric maps of a grid dataset (:mod:`~flickervideo.report.html.maps`): per ROI, each
   metric (FMI, FDI, MMP and the extra metrics) over every pair of swept keys, one equal cell per
   swept value. A sampled dataset has no grid; its points are in the table.
@@ -26,7 +27,7 @@ from .maps import axis_values, map_figure, metric_grid
 from .page import Cell, Page, cell, esc, facts, figure, notes, table
 from .sources import read_json, relative_url
 
-__all__ = ["MAX_MAP_ROIS", "MAX_ROWS", "dataset_page"]
+__all__ = ["MAX_MAP_ROIS", "MAX_ROWS", "dataset_page", "render_folders"]
 
 #: The index table shows at most this many rows (all are in ``index/``).
 MAX_ROWS = 5000
@@ -56,6 +57,16 @@ def dataset_page(folder: Path, out: Path) -> str:
         footer=f"flickervideo {rec.get('software', {}).get('flickervideo', '')}; "
         f"rendered {rec.get('created_utc', '')}"
     )
+
+
+def render_folders(folder: Path) -> list[Path]:
+    """The render folder of each configuration of the dataset in ``folder``, by id.
+
+    As the index names them (its ``path``, relative to the dataset); the pages of these are the
+    ones the dataset page links to.
+    """
+    _, rows = _index(folder / "index")
+    return list(_renders(folder, rows).values())
 
 
 def _index(path: Path) -> tuple[list[str], list[dict[str, Any]]]:
@@ -118,11 +129,11 @@ def _index_table(folder: Path, out: Path, columns: list[str], rows: list[dict[st
     how = (
         f"<p>{len(made)} of {len(renders)} render pages are made: a configuration id links to its "
         "render's page, <code>renders/&lt;id&gt;/report.html</code>, or while there is none to "
-        "the render's folder. <code>flickervideo report "
-        f"{esc(folder)}/renders/&lt;id&gt;</code> makes one, <code>for r in "
-        f'{esc(folder)}/renders/*/; do flickervideo report "$r"; done</code> all (seconds '
-        "each: a render's page measures its frames and draws its figures), and "
-        f"<code>flickervideo report {esc(folder)}</code> then links them here.</p>"
+        f"the render's folder. <code>flickervideo report {esc(folder)} --renders</code> makes "
+        "every render's page and then this one, linked to them (seconds a render: a render's "
+        "page measures its output and draws its figures); <code>flickervideo report "
+        f"{esc(folder)}/renders/&lt;id&gt;</code> makes one, and <code>flickervideo report "
+        f"{esc(folder)}</code> then links it here.</p>"
     )
     cap = (
         "index/ (Parquet), one row per configuration and ROI: the swept keys and the ROI's exact "
