@@ -11,9 +11,10 @@ the order data flows through them:
 tone map, display encoding), :mod:`~flickervideo.metrics` (FMI, FDI, MMP and their
 references), :mod:`~flickervideo.io` (readers and writers), :mod:`~flickervideo.scene` (scene
 files), :mod:`~flickervideo.measure` (metrics on ROIs of any video),
-:mod:`~flickervideo.render` (the orchestrator), :mod:`~flickervideo.study` (the seed paper's
-validation study), :mod:`~flickervideo.report` (figures and pages) and
-:mod:`~flickervideo.cli`. Every subpackage loads on first use, so ``import flickervideo`` is
+:mod:`~flickervideo.render` (the orchestrator), :mod:`~flickervideo.sweep` (metrics over
+grids and samples of configurations, no image), :mod:`~flickervideo.study` (the seed paper's
+validation study), :mod:`~flickervideo.dataset` (renders over grids and samples of scene
+edits), :mod:`~flickervideo.report` (figures and pages) and :mod:`~flickervideo.cli`. Every subpackage loads on first use, so ``import flickervideo`` is
 quick.
 """
 

@@ -1,5 +1,6 @@
 from . import (
     cli,
+    dataset,
     geometry,
     io,
     isp,
@@ -13,6 +14,7 @@ from . import (
     sensor,
     spectral,
     study,
+    sweep,
     timing,
 )
 from ._version import __version__
@@ -25,6 +27,7 @@ __all__ = [
     "SceneError",
     "__version__",
     "cli",
+    "dataset",
     "geometry",
     "io",
     "isp",
@@ -38,5 +41,6 @@ __all__ = [
     "sensor",
     "spectral",
     "study",
+    "sweep",
     "timing",
 ]

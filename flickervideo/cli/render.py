@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from .._progress import Progress
+from ..io.writers import WRITERS
 from ._args import (
     add_metric,
     add_output,
@@ -43,7 +44,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         type=names,
         default=None,
         metavar="FMT,...",
-        help="what to write: exr, mp4, mkv (default: the scene's output.formats)",
+        help=f"what to write: {', '.join(WRITERS)} (default: the scene's output.formats)",
     )
     p.add_argument(
         "--frames",

@@ -26,6 +26,7 @@ from pathlib import Path
 from ..errors import InputError, ParameterError
 from ..io.outdir import OutputKind, check_target, no_space, reserve
 from ..io.provenance import provenance
+from ..io.writers import WRITERS
 from ..sweep.clock import RunTiming
 from ..sweep.cluster import (
     Chunk,
@@ -45,9 +46,6 @@ MARKER = "dataset.json"
 _PARTIAL = "dataset-partial"
 #: Above this many renders, or half the free disk, a dataset needs ``yes``.
 _MAX_RENDERS = 1_000_000
-#: Bytes per pixel and frame of each format, an upper estimate: EXR float32 RGB (with raw
-#: layers in physical mode, zip-compressed: rarely more), H.264 and FFV1 at their usual rates.
-_BYTES_PER_PIXEL = {"exr": 24.0, "mp4": 0.5, "mkv": 4.0}
 _RECORD_BYTES = 64 * 1024
 
 
@@ -87,10 +85,13 @@ class DatasetResult:
 
 
 def _estimate(plan: DatasetPlan) -> int:
-    """Bytes of one render (configuration 0's size, frames and formats)."""
+    """Bytes of one render (configuration 0's size, frames and formats), an upper estimate.
+
+    Each format's writer estimates its output
+    (:meth:`~flickervideo.io.writers.Writer.estimate_bytes`).
+    """
     cam = plan.config_scene(0).camera
-    pixels = cam.width * cam.height * cam.frames
-    return int(sum(_BYTES_PER_PIXEL[f] for f in plan.formats) * pixels) + _RECORD_BYTES
+    return int(sum(WRITERS[f].estimate_bytes(cam) for f in plan.formats)) + _RECORD_BYTES
 
 
 def _check_size(plan: DatasetPlan, target: Path, yes: bool) -> None:

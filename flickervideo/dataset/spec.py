@@ -17,7 +17,7 @@ from typing import Annotated
 
 from pydantic import Field
 
-from ..io.formats import FORMATS
+from ..io.writers import WRITERS
 from ..scene.fields import (
     FilePath,
     Integer,
@@ -57,8 +57,8 @@ class DatasetFile(SpaceFile):
         "the scene: a file (relative to the dataset file), a shipped scene's name "
         "(p2020_chart), or the scene itself as a mapping"
     )
-    formats: Annotated[list[choice(FORMATS)], Field(min_length=1)] | None = field(  # type: ignore[valid-type]
-        "what each configuration is rendered in: exr, mp4, mkv (default: the scene's "
+    formats: Annotated[list[choice(tuple(WRITERS))], Field(min_length=1)] | None = field(  # type: ignore[valid-type]
+        f"what each configuration is rendered in: {', '.join(WRITERS)} (default: the scene's "
         "output.formats)",
         None,
     )

@@ -1,16 +1,16 @@
-"""Names of the formats the io stage reads and writes, without importing any codec library.
+"""Names the io stage's codecs and readers accept, without importing any codec library.
 
-Exports :data:`FORMATS`, :data:`EXR_COMPRESSIONS`, :data:`VIDEO_CODECS`, :data:`X264_PRESETS`,
+Exports :data:`EXR_COMPRESSIONS`, :data:`VIDEO_CODECS`, :data:`X264_PRESETS`,
 :data:`READ_FORMATS`, :data:`FRAME_KINDS`, :data:`SEQUENCE_EXTENSIONS` and
 :data:`VIDEO_EXTENSIONS`: the one place each list is written, so that a scene file can be
-validated (and ``--help`` printed) without loading OpenEXR, PyAV or OpenCV.
+validated (and ``--help`` printed) without loading OpenEXR, PyAV or OpenCV. The output formats
+of a render are the keys of the writer registry (:data:`~flickervideo.io.writers.WRITERS`).
 """
 
 from __future__ import annotations
 
 __all__ = [
     "EXR_COMPRESSIONS",
-    "FORMATS",
     "FRAME_KINDS",
     "READ_FORMATS",
     "SEQUENCE_EXTENSIONS",
@@ -19,8 +19,6 @@ __all__ = [
     "X264_PRESETS",
 ]
 
-#: Output formats of a render: EXR frames, the H.264 display video, the FFV1 lossless video.
-FORMATS = ("exr", "mp4", "mkv")
 #: The lossless OpenEXR compressions, by name (``"zip"`` is the default of ``write_exr``).
 EXR_COMPRESSIONS = ("none", "rle", "zips", "zip", "piz")
 #: Codecs of ``VideoWriter``: the H.264 display video and the FFV1 lossless video.

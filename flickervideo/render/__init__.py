@@ -20,7 +20,6 @@ import numpy.typing as npt
 
 from .._checks import one_of
 from ..errors import ParameterError
-from ..io.formats import FORMATS
 from ..io.interrupts import deferred
 from ..io.outdir import output_folder
 from ..io.writers import WRITERS, WritePlan, Writer
@@ -69,13 +68,17 @@ class RenderResult:
 
 
 def _resolve_formats(scene: Scene, formats: Sequence[str] | None) -> tuple[str, ...]:
+    """The formats to write (default the scene's), each once, refused where they cannot be."""
     chosen = tuple(scene.output.formats if formats is None else formats)
     if not chosen:
-        raise ParameterError(f"formats must name at least one of {', '.join(FORMATS)}")
+        raise ParameterError(f"formats must name at least one of {', '.join(WRITERS)}")
     for f in chosen:
-        if f not in FORMATS:
-            raise one_of("format", f, FORMATS)
-    return tuple(dict.fromkeys(chosen))
+        if f not in WRITERS:
+            raise one_of("format", f, tuple(WRITERS))
+    chosen = tuple(dict.fromkeys(chosen))
+    for f in chosen:
+        WRITERS[f].check(camera=scene.camera, sensor=scene.sensor)
+    return chosen
 
 
 def render(
@@ -100,8 +103,9 @@ def render(
         the files a render writes) is replaced. A symbolic link is followed. The folder is
         locked while the render runs (a second render into it refuses), and may not hold the
         scene file or a file it reads.
-    formats : sequence of {"exr", "mp4", "mkv"}, optional
-        Default: the scene's ``output.formats``.
+    formats : sequence of str, optional
+        Formats of the writer registry (:data:`~flickervideo.io.writers.WRITERS`: ``exr``,
+        ``mp4``, ``mkv``); default: the scene's ``output.formats``.
     overwrite : bool
         Replace a non-empty folder that is not an earlier render.
     progress : callable, optional
@@ -123,11 +127,11 @@ def render(
     n_threads = check_threads(threads)
     extra = [get_metric(m) for m in metrics]
     plan = plan_render(scene)
-    plan.imaging.check_formats(fmts)
     truth = RoiTruth.of(plan)
     manifest = ManifestWriter(plan, truth, fmts, command, extra, threads=n_threads)
-    ordered = [f for f in WRITERS if f in fmts]  # the registry's order: exr, mp4, mkv
-    writers: list[Writer] = [WRITERS[f]() for f in ordered] + [manifest]
+    ordered = [WRITERS[f] for f in WRITERS if f in fmts]  # the registry's order
+    writers: list[Writer] = [cls() for cls in ordered] + [manifest]
+    needs = frozenset().union(*(cls.needs for cls in ordered))  # what the frames are made into
     target = Path(out_dir)
     inputs = _scene_files(scene)
     with output_folder(target, kind=OUTPUT, overwrite=overwrite, inputs=inputs) as tmp:
@@ -141,8 +145,7 @@ def render(
                 plan,
                 plan_blocks(plan, truth=truth),
                 opened,
-                display="mp4" in fmts,
-                lossless="mkv" in fmts,
+                needs=needs,
                 threads=n_threads,
                 progress=progress,
             )
@@ -153,7 +156,7 @@ def render(
                 for w in opened:
                     w.abort()
             raise
-    files = (*(WRITERS[f].output for f in ordered), "run.json", "rois.json", "groundtruth.csv")
+    files = (*(cls.output for cls in ordered), "run.json", "rois.json", "groundtruth.csv")
     return RenderResult(target, files, truth.names, manifest.roi_series)
 
 
@@ -196,10 +199,8 @@ def _write_plan(plan: RenderPlan, folder: Path) -> WritePlan:
         height=scene.camera.height,
         fps=scene.camera.fps,
         frames=scene.camera.frames,
-        compression=scene.output.compression,
-        crf=scene.output.video.crf,
-        preset=scene.output.video.preset,
         transfer=scene.output.display.transfer,
+        options=scene.output.model_dump(),
         attributes=lambda k: {**static, **imaging.frame_attributes(k)},
         contents=imaging.contents(),
     )

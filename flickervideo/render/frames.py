@@ -4,8 +4,9 @@ Exports :data:`BLOCK_FRAMES`, :func:`plan_blocks`, :func:`frame_planes` and :fun
 the loop that tests and renders share. Per block of frames it computes the row integrals of
 every exposure (:func:`~flickervideo.render.compose.row_integrals`) and the exact ROI means from
 them (:class:`~flickervideo.render.truth.RoiTruth`); per frame the planes
-(:class:`~flickervideo.render.imaging.Imaging`) and, when asked for, the display and lossless
-frames, computed here, beside the sensor, so that writers only write. A frame depends on its
+(:class:`~flickervideo.render.imaging.Imaging`) and the products the writers need (their
+``needs``: the display and lossless frames), computed here, beside the sensor, so that writers
+only write. A frame depends on its
 own index and row integrals alone (its noise is drawn from its own generator), so frames may be
 made on several threads and come out bit-identical. Memory holds one block of row integrals
 (at most :data:`~flickervideo.scene.limits.BLOCK_BYTES`: fewer frames a block with many
@@ -14,7 +15,7 @@ lights) and the frames in flight, whatever the video's length.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,16 +70,21 @@ def plan_blocks(
 
 
 def frame_planes(
-    plan: RenderPlan, job: FrameJob, *, display: bool = False, lossless: bool = False
+    plan: RenderPlan, job: FrameJob, *, needs: Collection[str] = ("planes",)
 ) -> FramePlanes:
-    """Make one frame: its planes and, when asked for, its display and lossless frames."""
+    """Make one frame: its planes and the other products named in ``needs``.
+
+    ``needs`` names products of :data:`~flickervideo.io.writers.PRODUCTS` (the union of the
+    writers' ``needs``); the planes are always made, the display and lossless frames only when
+    named.
+    """
     imaging = plan.imaging
     channels = imaging.planes(plan, job.k, job.h)
     return FramePlanes(
         k=job.k,
         channels=channels,
-        display=imaging.display(channels) if display else None,
-        lossless=imaging.lossless(channels) if lossless else None,
+        display=imaging.display(channels) if "display" in needs else None,
+        lossless=imaging.lossless(channels) if "lossless" in needs else None,
         truth=job.truth,
         row_integrals=job.h,
     )
@@ -88,8 +94,7 @@ def iter_frames(
     plan: RenderPlan,
     frames: Sequence[int] | None = None,
     *,
-    display: bool = False,
-    lossless: bool = False,
+    needs: Collection[str] = ("planes",),
     truth: RoiTruth | None = None,
 ) -> Iterator[FramePlanes]:
     """Yield each frame of ``plan`` (default all, in order), made on this thread.
@@ -99,8 +104,9 @@ def iter_frames(
     plan : RenderPlan
     frames : sequence of int, optional
         Frame indices.
-    display, lossless : bool
-        Also make the 8-bit display frame and the 16-bit lossless frame.
+    needs : collection of str
+        The products to make (:data:`~flickervideo.io.writers.PRODUCTS`): with ``"display"``
+        and ``"lossless"`` also the 8-bit display frame and the 16-bit lossless frame.
     truth : RoiTruth, optional
         Give each frame the exact means of these ROIs, (n_roi, E).
 
@@ -111,4 +117,4 @@ def iter_frames(
         ``row_integrals``: one (S, R) array per exposure, au.
     """
     for job in plan_blocks(plan, frames, truth=truth):
-        yield frame_planes(plan, job, display=display, lossless=lossless)
+        yield frame_planes(plan, job, needs=needs)

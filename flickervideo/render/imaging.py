@@ -5,7 +5,8 @@ Exports :class:`Imaging`, :class:`AuImaging`, :class:`PhysicalImaging` and
 one linear plane ``Y``, shown on the display video by the display mapping. A scene with a
 sensor goes through the physical camera: per exposure the sensor stage (photo-electrons to raw
 codes), then the ISP (merge, demosaic, luminance, tone map). Each imaging also says what its
-outputs hold and adds its part of ``run.json``, so the manifest has one builder.
+frame products hold (the planes, the display and lossless frames; each writer records the
+products it writes) and adds its part of ``run.json``, so the manifest has one builder.
 """
 
 from __future__ import annotations
@@ -19,7 +20,6 @@ import numpy as np
 import numpy.typing as npt
 
 from .._version import __version__
-from ..errors import ParameterError
 from ..io.video_writer import frame_rate
 from ..isp import (
     KIND_CHANNELS,
@@ -71,7 +71,7 @@ class Imaging(abc.ABC):
 
     @abc.abstractmethod
     def contents(self) -> dict[str, Any]:
-        """What each output holds, by output (``frames``, ``video.mp4``, ...)."""
+        """What each frame product holds, by product (``planes``, ``display``, ``lossless``)."""
 
     @abc.abstractmethod
     def exr_attributes(self) -> dict[str, Any]:
@@ -89,9 +89,6 @@ class Imaging(abc.ABC):
         ``long_run`` is the light-side time average through the ROI's weights (the first
         exposure's, before its sensitivity), recorded under a name that says so.
         """
-
-    def check_formats(self, formats: Sequence[str]) -> None:  # noqa: B027 - optional hook
-        """Refuse formats this imaging cannot write (``ParameterError``)."""
 
     def record(self) -> dict[str, Any]:
         """The sections of ``run.json`` that only this imaging has."""
@@ -138,13 +135,13 @@ class AuImaging(Imaging):
 
     def contents(self) -> dict[str, Any]:  # noqa: D102
         return {
-            "frames": "frames/NNNNNN.exr: float32 channel Y, linear, au",
-            "video.mp4": {
+            "planes": "float32 channel Y, linear, au",
+            "display": {
                 "display_white_au": self.white,
                 "transfer": self.scene.output.display.transfer,
                 "mapping": "code = round(255 * oetf(clip(x / white, 0, 1)))",
             },
-            "video_lossless.mkv": {
+            "lossless": {
                 "white_au": self.white16,
                 "mapping": "code = round(65535 * clip(x / white, 0, 1))",
             },
@@ -239,29 +236,22 @@ class PhysicalImaging(Imaging):
     def lossless(self, planes: Planes) -> npt.NDArray[np.uint16]:  # noqa: D102
         return np.clip(planes["raw.e0"], 0, 65535).astype(np.uint16)
 
-    def check_formats(self, formats: Sequence[str]) -> None:  # noqa: D102
-        bits = self.sensor.pixels[0].adc.bits
-        if "mkv" in formats and bits > 16:
-            raise ParameterError(
-                f"format 'mkv' stores raw.e0 as 16-bit codes; the ADC has {bits} bits: use exr"
-            )
-
     def contents(self) -> dict[str, Any]:  # noqa: D102
         n_exp = len(self.sensor.pixels)
         return {
-            "frames": "frames/NNNNNN.exr: float32 channels "
+            "planes": "float32 channels "
             + ", ".join(f"raw.e{e}" for e in range(n_exp))
             + " (each exposure's raw mosaic, DN), hdr (merged mosaic, linear DN above black in "
             "the first exposure's scale), "
             + ", ".join(KIND_CHANNELS[k] for k in self.cfa.kinds)
             + " (demosaiced planes), Y",
-            "video.mp4": {
+            "display": {
                 "content": "merged HDR, tone-mapped",
                 "tonemap": self.scene.output.display.tonemap,
                 "transfer": self.scene.output.display.transfer,
                 "white_balance": self.white_balance,
             },
-            "video_lossless.mkv": {"content": "raw.e0 codes (DN)"},
+            "lossless": {"content": "raw.e0 codes (DN)"},
         }
 
     def exr_attributes(self) -> dict[str, Any]:  # noqa: D102

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from collections.abc import Sequence
 from typing import Any
 
@@ -41,7 +42,8 @@ __all__ = ["MARKER", "OUTPUT", "ManifestWriter"]
 #: The file that marks a folder as a render.
 MARKER = "run.json"
 #: A render folder, as an earlier one is recognised (replaced without ``--overwrite``): the
-#: records, the formats' outputs, and the page ``flickervideo report`` adds.
+#: records, the formats' outputs (each writer's file, or folder of ``folder_files``), and the
+#: page ``flickervideo report`` adds.
 OUTPUT = OutputKind(
     name="render",
     marker=MARKER,
@@ -49,11 +51,14 @@ OUTPUT = OutputKind(
     files=(
         r"rois\.json",
         r"groundtruth\.csv",
-        r"video\.mp4",
-        r"video_lossless\.mkv",
+        *(re.escape(c.output) for c in WRITERS.values() if not c.output.endswith("/")),
         r"report\.html",
     ),
-    folders={"frames": r"\d{6,}\.exr"},
+    folders={
+        c.output.removesuffix("/"): c.folder_files
+        for c in WRITERS.values()
+        if c.output.endswith("/")
+    },
 )
 
 
@@ -129,14 +134,9 @@ class ManifestWriter(Writer):
     def record(self) -> dict[str, Any]:
         """The content of ``run.json``."""
         scene, plan, imaging = self.plan.scene, self.plan, self.plan.imaging
-        outputs: dict[str, Any] = {
-            "formats": list(self.formats),
-            "exr_compression": scene.output.compression,
-        }
+        outputs: dict[str, Any] = {"formats": list(self.formats)}
         for fmt, cls in WRITERS.items():
-            outputs[cls.record_key] = (
-                cls.describe(self._write_plan) if fmt in self.formats else None
-            )
+            outputs |= cls.record_entries(self._write_plan, written=fmt in self.formats)
         rois, fit = self._truth_entries()
         return {
             "kind": "flickervideo render",

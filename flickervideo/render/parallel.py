@@ -17,7 +17,7 @@ from __future__ import annotations
 import functools
 import os
 from collections import deque
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Collection, Iterable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 
 from ..errors import ParameterError
@@ -50,18 +50,18 @@ def run_frames(
     jobs: Iterable[FrameJob],
     writers: Sequence[Writer],
     *,
-    display: bool,
-    lossless: bool,
+    needs: Collection[str],
     threads: int,
     progress: Callable[[], None] | None = None,
 ) -> None:
     """Make every frame of ``jobs`` and hand it to every writer, on ``threads`` threads.
 
     Writers whose ``ordered`` is False (EXR) may be handed frames out of order and from
-    several threads at once; the others get every frame in order, from one thread. The first
-    error of any thread is raised here, after the frames in flight have ended.
+    several threads at once; the others get every frame in order, from one thread. ``needs``
+    names the products each frame is made into (:func:`~flickervideo.render.frames.frame_planes`).
+    The first error of any thread is raised here, after the frames in flight have ended.
     """
-    make = functools.partial(frame_planes, plan, display=display, lossless=lossless)
+    make = functools.partial(frame_planes, plan, needs=needs)
     tick = progress or (lambda: None)
     if threads == 1:
         _run_serial(make, jobs, writers, tick)

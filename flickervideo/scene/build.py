@@ -6,8 +6,8 @@ physical keys need a sensor; the camera's timing fits a frame period; the sensor
 ADC and pixels; HDR exposures listed most exposed first; the background and the lights (their
 models, shapes inside the frame); the ROIs (inside the frame, unique); the measurement
 references; what a render can do (:mod:`~flickervideo.scene.limits`: time resolution, signal
-range, blur, video size, memory). Each refusal names its key path, and the file's line. The
-scene it returns holds the file resolved: the derived values written out (line time, first
+range, blur, what the formats refuse, memory). Each refusal names its key path, and the file's
+line. The scene it returns holds the file resolved: the derived values written out (line time, first
 exposure, background level, each light's full parameters, the default ROIs), so that building
 it again gives the same scene.
 """
@@ -75,6 +75,7 @@ def build_scene(
             physical=physical,
             formats=spec.output.formats,
             blur_sigma_px=spec.optics.blur_sigma_px,
+            sensor=sensor,
         )
     except ParameterError as exc:
         raise _blame(where, [], exc) from None

@@ -1,8 +1,7 @@
 """What a render can do, checked when a scene is built: time resolution, sizes, memory.
 
-Exports :func:`check_limits`, :func:`check_video_size`, :func:`memory_estimate` and the limits
-themselves. ``validate`` builds the scene, so it refuses everything a render would refuse or
-die on:
+Exports :func:`check_limits`, :func:`memory_estimate` and the limits themselves. ``validate``
+builds the scene, so it refuses everything a render would refuse or die on:
 
 - **time resolution**: float64 times carry about 16 digits, so the latest exposure edge of the
   video must keep them for its shortest time scale: ``ulp(t_max) <= 1e-6 x tau``, with ``tau``
@@ -12,7 +11,8 @@ die on:
 - **signal range**: the largest signal the scene can reach (exposure x the brightest level the
   lights and background add up to) must stay far inside float32, the EXR frames' type;
 - **blur**: ``optics.blur_sigma_px`` at most a quarter of the frame's shorter side;
-- **video size**: H.264 (libx264) frames at most 16384 pixels on either side;
+- **formats**: what each output format refuses (:meth:`~flickervideo.io.writers.Writer.check`:
+  H.264 frames of at most 16384 pixels a side, 16-bit lossless codes);
 - **memory**: an estimate of what a render holds at once (frame planes, the lights' coverage
   boxes, a block of row integrals, the ROI truth), which must fit in this machine's memory.
 """
@@ -27,16 +27,15 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..io.writers import WRITERS
 
 __all__ = [
     "BLOCK_BYTES",
     "BLOCK_FRAMES",
     "MAX_SIGNAL",
-    "MAX_VIDEO_SIDE",
     "TIME_RESOLUTION",
     "block_frames",
     "check_limits",
-    "check_video_size",
     "memory_estimate",
 ]
 
@@ -44,8 +43,6 @@ __all__ = [
 TIME_RESOLUTION = 1e-6
 #: The largest signal (au, or the photo-electron scale) a scene may reach: far inside float32.
 MAX_SIGNAL = 1e30
-#: libx264's largest frame side, pixels.
-MAX_VIDEO_SIDE = 16384
 #: Bytes per pixel a render holds at once: frame planes in float32 and float64 temporaries
 #: (au: the frame, its display and lossless codes; physical: per exposure the electrons, noise
 #: draws and codes, the merge and the demosaiced planes). Measured on the shipped scenes with
@@ -105,15 +102,6 @@ def memory_estimate(camera: Any, lights: Sequence[Any], *, rois: int, physical: 
     return _BASE_BYTES + pixels * per_pixel + boxes * 12 + integrals + truth + series
 
 
-def check_video_size(width: int, height: int, formats: Sequence[str]) -> None:
-    """Refuse an MP4 larger than libx264 encodes."""
-    if "mp4" in formats and max(width, height) > MAX_VIDEO_SIDE:
-        raise ParameterError(
-            f"a {width}x{height} frame is too large for H.264 (mp4): libx264 encodes at most "
-            f"{MAX_VIDEO_SIDE} pixels on either side; write exr or mkv only"
-        )
-
-
 def _shortest_time(camera: Any, lights: Sequence[Any]) -> tuple[float, str]:
     """The shortest time scale of the video, s, and what it is."""
     scales = [(min(camera.exposures_ms) / 1000.0, "the shortest exposure")]
@@ -153,8 +141,12 @@ def check_limits(
     physical: bool,
     formats: Sequence[str],
     blur_sigma_px: float,
+    sensor: Any | None = None,
 ) -> None:
     """Check the limits of the module docstring.
+
+    ``sensor`` is the scene's physical sensor (None in the paper's unit), for the formats'
+    checks.
 
     Raises
     ------
@@ -187,7 +179,8 @@ def check_limits(
                 "(the frames are float32): lower the levels",
             )
     try:
-        check_video_size(camera.width, camera.height, formats)
+        for f in formats:
+            WRITERS[f].check(camera=camera, sensor=sensor)
     except ParameterError as exc:
         raise ParameterError.of("output.formats", str(exc)) from None
     need = memory_estimate(camera, lights, rois=rois, physical=physical)

@@ -15,9 +15,10 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, create_model, model_validator
 
-from ..io.formats import EXR_COMPRESSIONS, FORMATS, X264_PRESETS
+from ..errors import ParameterError
+from ..io.writers import PRODUCTS, WRITERS, Option, Options
 from ..isp.display import TRANSFERS
 from ..isp.tonemap import TONEMAPS
 from ..sensor.adc import DEFAULT_ADC
@@ -61,7 +62,6 @@ __all__ = [
     "RoiSpec",
     "SceneFile",
     "SensorSpec",
-    "VideoSpec",
 ]
 
 FrameRange = Annotated[list[Annotated[Integer, Field(ge=0)]], Field(min_length=2, max_length=2)]
@@ -214,30 +214,72 @@ class DisplaySpec(Section):
         return None if self.middle == "auto" else float(self.middle)
 
 
-class VideoSpec(Section):
-    """H.264 encoder settings."""
+#: The keys of the frame products' own mappings (the display and lossless frames' whites and
+#: curves), which are no writer's: each is placed with the first writer that needs the product.
+_PRODUCT_KEYS: dict[str, dict[str, tuple[Any, Any]]] = {
+    "display": {"display": (DisplaySpec, field("display mapping of the MP4", DisplaySpec))},
+    "lossless": {
+        "lossless_white": (
+            Number | None,
+            field(
+                "signal mapped to code 65535 in the lossless video, au (default: the display "
+                "white)",
+                None,
+                gt=0,
+            ),
+        )
+    },
+}
+_KINDS: dict[type, Any] = {bool: Flag, int: Integer, float: Number, str: Text}
 
-    crf: Integer = field(
-        "H.264 constant rate factor (0 = lossless luma, 18 visually lossless)", 18, ge=0, le=51
+
+def _option(option: Option) -> tuple[Any, Any]:
+    """A writer's key as a field: its type, bounds, default and documentation."""
+    kind = option.kind
+    typ = choice(kind) if isinstance(kind, tuple) else _KINDS[kind]
+    return typ, field(option.doc, option.default, **option.bounds)
+
+
+def _options(key: str, options: Option | Options) -> tuple[Any, Any]:
+    """A writer's key, or its section of keys (``video``: a section class ``VideoSpec``)."""
+    if isinstance(options, Option):
+        return _option(options)
+    keys: dict[str, Any] = {k: _option(o) for k, o in options.keys.items()}
+    section = create_model(
+        f"{key.title()}Spec", __base__=Section, __doc__=f"{options.doc}.", **keys
     )
-    preset: choice(X264_PRESETS) = field("libx264 preset", "medium")  # type: ignore[valid-type]
+    return section, field(options.doc, section)
 
 
-class OutputSpec(Section):
+def _output_keys() -> dict[str, Any]:
+    """The keys of ``output``, in order: ``formats``, then each writer's in the registry's order.
+
+    ``formats`` allows the registry's names and defaults to the writers that say ``default``;
+    before a writer's own keys come the mappings of the products it is the first to need
+    (``display`` before the MP4's ``video``).
+    """
+    summary = ", ".join(f"{name} {cls.summary}" for name, cls in WRITERS.items())
+    keys: dict[str, Any] = {
+        "formats": (
+            Annotated[list[choice(tuple(WRITERS))], Field(min_length=1)],  # type: ignore[misc]
+            field(f"what to write: {summary}", [n for n, c in WRITERS.items() if c.default]),
+        )
+    }
+    for cls in WRITERS.values():
+        for product in PRODUCTS:
+            if product in cls.needs:
+                keys |= {k: v for k, v in _PRODUCT_KEYS.get(product, {}).items() if k not in keys}
+        for key, options in cls.options.items():
+            if key in keys:
+                raise ParameterError(f"writer {cls.format!r}: output.{key} is not its key")
+            keys[key] = _options(key, options)
+    for product_keys in _PRODUCT_KEYS.values():  # the mappings no writer needs stay valid
+        keys |= {k: v for k, v in product_keys.items() if k not in keys}
+    return keys
+
+
+class OutputSpec(create_model("_Output", __base__=Section, **_output_keys())):  # type: ignore[misc]
     """What a render writes."""
-
-    formats: Annotated[list[choice(FORMATS)], Field(min_length=1)] = field(  # type: ignore[valid-type]
-        "what to write: exr frames, mp4 display video, mkv lossless 16-bit video",
-        ["exr", "mp4"],
-    )
-    compression: choice(EXR_COMPRESSIONS) = field("EXR compression (lossless)", "zip")  # type: ignore[valid-type]
-    display: DisplaySpec = field("display mapping of the MP4", DisplaySpec)
-    video: VideoSpec = field("H.264 encoder settings", VideoSpec)
-    lossless_white: Number | None = field(
-        "signal mapped to code 65535 in the lossless video, au (default: the display white)",
-        None,
-        gt=0,
-    )
 
 
 _Knee = Annotated[list[Number], Field(min_length=2, max_length=2)]

@@ -2,7 +2,8 @@
 
 Exports :class:`OrderedWriter`. OpenEXR and the video encoders release the GIL, so writing frame
 k on another thread overlaps the integrals and compositing of frame k + 1; the queue is bounded,
-so memory stays at a few frames whatever the video's length.
+so memory stays at a few frames whatever the video's length. The thread pool's module is
+imported when a writer starts, not with the writer registry.
 """
 
 from __future__ import annotations
@@ -10,8 +11,10 @@ from __future__ import annotations
 import contextlib
 from collections import deque
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from concurrent.futures import Future
 
 __all__ = ["OrderedWriter"]
 
@@ -23,6 +26,8 @@ class OrderedWriter:
     """
 
     def __init__(self, fn: Callable[[int, Any], None], *, depth: int = 2) -> None:
+        from concurrent.futures import ThreadPoolExecutor
+
         self._fn = fn
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="flickervideo-writer")
         self._pending: deque[Future[None]] = deque()
