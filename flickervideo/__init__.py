@@ -14,8 +14,8 @@ files), :mod:`~flickervideo.measure` (metrics on ROIs of any video),
 :mod:`~flickervideo.render` (the orchestrator), :mod:`~flickervideo.sweep` (metrics over
 grids and samples of configurations, no image), :mod:`~flickervideo.study` (the seed paper's
 validation study), :mod:`~flickervideo.dataset` (renders over grids and samples of scene
-edits), :mod:`~flickervideo.report` (figures and pages) and :mod:`~flickervideo.cli`. Every subpackage loads on first use, so ``import flickervideo`` is
-quick.
+edits), :mod:`~flickervideo.report` (figures and pages) and :mod:`~flickervideo.cli`. Every
+subpackage loads on first use, so ``import flickervideo`` is quick.
 """
 
 import lazy_loader as _lazy

@@ -234,3 +234,214 @@ def test_every_public_module_has_all():
         if "__all__" not in names and not lazy and not name.endswith("__main__"):
             missing.append(name)
     assert not missing, missing
+
+
+# -- the output formats: one list (the writer registry), named only by their writers ------------
+
+#: The format names no module outside ``io/writers/`` may test: today's, and the registry's.
+FORMAT_NAMES = frozenset({"exr", "mp4", "mkv"})
+#: Methods whose first argument looks a key up (``contents.get("mp4")``).
+_LOOKUPS = frozenset({"get", "pop", "setdefault"})
+
+
+def _named(node: ast.AST, names: frozenset[str]) -> list[ast.Constant]:
+    """The format names among ``node`` and the items of a tuple, list or set literal."""
+    items = node.elts if isinstance(node, ast.Tuple | ast.List | ast.Set) else [node]
+    return [n for n in items if isinstance(n, ast.Constant) and n.value in names]
+
+
+def _format_tests(source: str, names: frozenset[str]) -> list[tuple[int, str]]:
+    """Where ``source`` tests a format name: (line, the name), in comparisons and ``in`` tests,
+    dict keys, subscripts, ``match`` cases and ``.get``/``.pop``/``.setdefault`` lookups.
+
+    A name in a docstring, a message, a default list or a call's argument is no test of it.
+    """
+    found: list[ast.Constant] = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Compare):
+            for operand in (node.left, *node.comparators):
+                found += _named(operand, names)
+        elif isinstance(node, ast.Dict):
+            found += [k for k in node.keys if k is not None and _named(k, names)]
+        elif isinstance(node, ast.Subscript):
+            found += _named(node.slice, names)
+        elif isinstance(node, ast.MatchValue):
+            found += _named(node.value, names)
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and node.func.attr in _LOOKUPS
+            and node.args
+        ):
+            found += _named(node.args[0], names)
+    return sorted((n.lineno, str(n.value)) for n in found)
+
+
+def _writer_names() -> frozenset[str]:
+    from flickervideo.io.writers import WRITERS
+
+    return FORMAT_NAMES | frozenset(WRITERS)
+
+
+def test_no_format_name_is_tested_outside_the_writers():
+    """What to make, check, record or estimate is asked of the registry, never of a name."""
+    names = _writer_names()
+    bad = [
+        f"{name}:{line}: {fmt!r}"
+        for name, path in MODULES.items()
+        if not name.startswith("flickervideo.io.writers")
+        for line, fmt in _format_tests(path.read_text(encoding="utf-8"), names)
+    ]
+    assert not bad, "\n".join(bad)
+
+
+def test_the_format_check_finds_each_kind_of_test():
+    # the forms the orchestrator, the limits, the imaging and the dataset used before the
+    # writers declared their needs, checks and sizes
+    source = '''
+"""A docstring naming exr, mp4 and mkv is no test."""
+a = "mp4" in fmts
+b = f == "mkv" or f != 'exr'
+c = {"exr": 24.0, "mp4": 0.5, "other": 1}
+d = WRITERS["mkv"].output
+e = fmt in ("exr", "mp4")
+g = contents.get("mp4")
+match fmt:
+    case "exr":
+        pass
+h = ParameterError("format 'mkv' stores raw.e0 as 16-bit codes")
+i = write(formats=["exr", "mp4"])
+'''
+    assert _format_tests(source, FORMAT_NAMES) == [
+        (3, "mp4"), (4, "exr"), (4, "mkv"), (5, "exr"), (5, "mp4"), (6, "mkv"), (7, "exr"),
+        (7, "mp4"), (8, "mp4"), (10, "exr"),
+    ]  # fmt: skip
+
+
+# -- the lazy top-level package -------------------------------------------------------------
+
+
+def _stub_subpackages() -> set[str]:
+    """The names ``flickervideo/__init__.pyi`` imports with ``from . import (...)``."""
+    tree = ast.parse((ROOT / "__init__.pyi").read_text(encoding="utf-8"))
+    return {
+        a.name
+        for node in tree.body
+        if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module is None
+        for a in node.names
+    }
+
+
+def test_the_lazy_stub_lists_every_public_subpackage():
+    packages = {
+        p.parent.name for p in ROOT.glob("*/__init__.py") if not p.parent.name.startswith("_")
+    }
+    assert packages <= _stub_subpackages(), sorted(packages - _stub_subpackages())
+    assert {"sweep", "dataset"} <= packages
+
+
+def test_subpackages_load_on_first_use():
+    """``import flickervideo`` loads no subpackage (nor Dask); ``flickervideo.sweep`` loads it."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, flickervideo\n"
+        "before = sorted(m for m in sys.modules if m.startswith(('flickervideo.', 'dask')))\n"
+        "names = [flickervideo.sweep.__name__, flickervideo.dataset.__name__]\n"
+        "print(before, names, 'dask' in sys.modules)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
+    ).stdout
+    assert out == "[] ['flickervideo.sweep', 'flickervideo.dataset'] False\n"
+
+
+# -- a new format is one writer class and nothing else --------------------------------------
+
+
+@pytest.fixture
+def sum_writer():
+    """A toy format, registered for one test and removed after: each frame's sum of Y."""
+    import numpy as np
+
+    from flickervideo.io.writers import WRITERS, Writer, register
+
+    class SumWriter(Writer):
+        format = "toy"
+        output = "sums.txt"
+        record_key = "sums.txt"
+        needs = frozenset({"planes"})
+        summary = "frame sums"
+
+        def open(self, plan):
+            self._path, self._lines = plan.folder / self.output, []
+
+        def write(self, k, planes):
+            total = float(np.sum(planes.channels["Y"], dtype=np.float64))
+            self._lines.append(f"{k} {total!r}")
+
+        def close(self):
+            self._path.write_text("\n".join(self._lines) + "\n", encoding="utf-8")
+
+        def abort(self):
+            self._lines.clear()
+
+    register(SumWriter)
+    try:
+        yield SumWriter
+    finally:
+        del WRITERS["toy"]
+    assert "toy" not in WRITERS
+
+
+def _never(*args, **kwargs):
+    raise AssertionError("a product no writer of the render needs was made")
+
+
+def test_a_registered_writer_is_rendered_with_no_other_change(tmp_path, monkeypatch, sum_writer):
+    import json
+
+    import numpy as np
+    import OpenEXR
+
+    from flickervideo.render import render
+    from flickervideo.render.imaging import AuImaging
+    from flickervideo.scene import scene_from_dict
+
+    scene = scene_from_dict(
+        {
+            "camera": {"width": 32, "height": 24, "fps": 30, "frames": 4, "exposure_ms": 5},
+            "background": {"level": 0.1},
+            "lights": [
+                {
+                    "name": "led",
+                    "rect": [4, 4, 12, 10],
+                    "source": {"kind": "pwm", "frequency_hz": 70, "duty_cycle": 0.3},
+                }
+            ],
+        },
+        name="toy",
+    )
+    render(scene, tmp_path / "exr", formats=["exr"], threads=1)  # the frames, read back below
+    # the toy needs the planes alone: no display or lossless frame is made for it
+    monkeypatch.setattr(AuImaging, "display", _never)
+    monkeypatch.setattr(AuImaging, "lossless", _never)
+    res = render(scene, tmp_path / "toy", formats=["toy"], threads=2)
+    assert res.files == ("sums.txt", "run.json", "rois.json", "groundtruth.csv")
+    assert sorted(p.name for p in (tmp_path / "toy").iterdir()) == sorted(res.files)
+    expected = []
+    for k in range(4):  # OpenEXR's own reader of the EXR render's frames
+        with OpenEXR.File(str(tmp_path / "exr" / "frames" / f"{k:06d}.exr")) as fh:
+            y = np.asarray(fh.channels()["Y"].pixels)
+        expected.append(f"{k} {float(np.sum(y, dtype=np.float64))!r}")
+    assert (tmp_path / "toy" / "sums.txt").read_text(encoding="utf-8").splitlines() == expected
+    outputs = json.loads((tmp_path / "toy" / "run.json").read_text(encoding="utf-8"))["outputs"]
+    assert outputs == {
+        "formats": ["toy"],
+        "exr_compression": "zip",
+        "frames": None,
+        "video.mp4": None,
+        "video_lossless.mkv": None,
+        "sums.txt": {"planes": "float32 channel Y, linear, au"},
+    }

@@ -19,8 +19,8 @@ import av
 import pytest
 from _cli import run_cli
 
-import flickervideo.io.writers.exr as exr_writer_mod
-import flickervideo.io.writers.video as video_writer_mod
+import flickervideo.io.exr as exr_mod
+import flickervideo.io.video_writer as video_writer_mod
 from flickervideo.cli import main
 from flickervideo.errors import InputError
 
@@ -192,7 +192,7 @@ def test_rerender_replaces_an_earlier_render(tmp_path):
 
 
 def _failing_exr(monkeypatch, after: int, exc: BaseException):
-    real = exr_writer_mod.write_exr
+    real = exr_mod.write_exr  # the writer looks it up when it writes
     calls = []
 
     def write_exr(*args, **kwargs):
@@ -201,7 +201,7 @@ def _failing_exr(monkeypatch, after: int, exc: BaseException):
         calls.append(1)
         real(*args, **kwargs)
 
-    monkeypatch.setattr(exr_writer_mod, "write_exr", write_exr)
+    monkeypatch.setattr(exr_mod, "write_exr", write_exr)
     return calls
 
 

@@ -264,7 +264,7 @@ def _enospc(*args: object, **kwargs: object) -> None:
 @pytest.mark.parametrize(
     ("site", "args"),
     [
-        ("flickervideo.io.writers.exr.write_exr", ["render", "SCENE", "--format", "exr"]),
+        ("flickervideo.io.exr.write_exr", ["render", "SCENE", "--format", "exr"]),
         ("flickervideo.render.manifest.write_json", ["render", "SCENE", "--format", "exr"]),
         ("flickervideo.measure.report.write_json", ["measure", "RENDERED"]),
         ("flickervideo.study.report.write_json", STUDY),

@@ -60,7 +60,7 @@ import OpenEXR
 import pytest
 from av.video.reformatter import ColorRange, Colorspace
 
-from flickervideo.errors import ParameterError
+from flickervideo.errors import ParameterError, SceneError
 from flickervideo.isp import alpha_merge, to_display
 from flickervideo.render import plan_render, render, row_integrals
 from flickervideo.scene import scene_from_dict
@@ -759,10 +759,15 @@ def test_mkv_stores_raw_e0_as_16_bit_codes(tmp_path):
 
 
 def test_mkv_is_refused_for_an_adc_of_more_than_16_bits(tmp_path):
-    d = _scene_dict(lights=[_white()], output={"formats": ["mkv"]}, sensor={"adc": {"bits": 20}})
+    d = _scene_dict(lights=[_white()], output={"formats": ["exr"]}, sensor={"adc": {"bits": 20}})
+    # a render asked for mkv refuses before it writes anything
     with pytest.raises(ParameterError, match=r"format 'mkv' .*16-bit.* 20 bits"):
-        render(_build(d), tmp_path / "out")
+        render(_build(d), tmp_path / "out", formats=["mkv"])
     assert not (tmp_path / "out").exists()
+    # a scene asking for mkv is refused where it says so, when it is built (as validate does)
+    d["output"]["formats"] = ["mkv"]
+    with pytest.raises(SceneError, match=r"output\.formats: format 'mkv' .*16-bit.* 20 bits"):
+        _build(d)
     # 16 bits is accepted
     d["sensor"]["adc"]["bits"] = 16
     render(_build(d), tmp_path / "ok")

@@ -216,7 +216,7 @@ def register(cls: _W) -> _W:
         shared = sorted(set(cls.options) & set(other.options))
         if shared:
             raise ParameterError(
-                f"writer {name!r}: output.{shared[0]} is already writer {other.format!r}'s"
+                f"writer {name!r}: output.{shared[0]} is already owned by writer {other.format!r}"
             )
     WRITERS[name] = cls
     return cls
