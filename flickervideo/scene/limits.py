@@ -141,7 +141,7 @@ def check_limits(
     physical: bool,
     formats: Sequence[str],
     blur_sigma_px: float,
-    sensor: Any | None = None,
+    sensor: Any | None,
 ) -> None:
     """Check the limits of the module docstring.
 

@@ -271,7 +271,7 @@ def _output_keys() -> dict[str, Any]:
                 keys |= {k: v for k, v in _PRODUCT_KEYS.get(product, {}).items() if k not in keys}
         for key, options in cls.options.items():
             if key in keys:
-                raise ParameterError(f"writer {cls.format!r}: output.{key} is not its key")
+                raise ParameterError(f"writer {cls.format!r}: output.{key} is already a key")
             keys[key] = _options(key, options)
     for product_keys in _PRODUCT_KEYS.values():  # the mappings no writer needs stay valid
         keys |= {k: v for k, v in product_keys.items() if k not in keys}
