@@ -239,17 +239,18 @@ def _entry(it: _Item, xj: npt.NDArray[np.float64]) -> dict[str, Any]:
 
 def _metric_values(
     x: npt.NDArray[np.float64],
-    off: Reference | None,
-    on: Reference,
+    refs: MeasuredReferences,
     options: MeasureOptions,
     fps: float | None,
     extra: Sequence[Metric],
 ) -> dict[str, npt.NDArray[np.float64]]:
     """The metrics of every series, from the registry.
 
-    FMI, FDI, MMP (with the measurement's one on-reference), the dominant frequency (with a
-    frame rate and at least 4 frames), and the extra metrics.
+    FMI, FDI (with what the render's record says of each series' off reference and light),
+    MMP (with the measurement's one on-reference), the dominant frequency (with a frame rate
+    and at least 4 frames), and the extra metrics.
     """
+    off, on = refs.off, refs.on
     ctx = MetricContext(
         x_ref_off=None if off is None else off.values,
         x_ref_on={on.kind: on.values},
@@ -257,6 +258,8 @@ def _metric_values(
         threshold=options.threshold,
         delta=options.delta,
         saturation_level=options.saturation_level,
+        x_ref_off_not_dark=refs.not_dark,
+        light_steady=refs.steady,
     )
     names = ["fmi", "fdi", "mmp"] + (["dominant_frequency"] if fps and x.shape[0] >= 4 else [])
     return evaluate_metrics([get_metric(n) for n in names] + list(extra), x, ctx)
@@ -404,7 +407,7 @@ def measure(
     clip_free = level is None and src.channel not in raw and src.clip_free is not None
     if level is None:
         level = None if clip_free else raw.get(src.channel, src.saturation_level)
-    values = _metric_values(x, off, on, options, src.fps, extra)
+    values = _metric_values(x, refs, options, src.fps, extra)
     out = []
     for j, it in enumerate(items):
         entry = _entry(it, x[:, j])

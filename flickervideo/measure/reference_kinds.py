@@ -27,17 +27,23 @@ from ..io.frame_source import FrameSource
 from ..metrics import FitNotes, Reference, fit_notes, measured_references, on_reference_kinds
 from .options import MeasureOptions
 
-__all__ = ["MeasuredReferences", "measured_references_of", "on_kinds"]
+__all__ = ["MeasuredReferences", "measured_references_of", "off_facts", "on_kinds"]
 
 
 @dataclass(frozen=True)
 class MeasuredReferences:
-    """X_ref,off (None: not given), X_ref,on, each series' ``x_ref_on_kind`` and the notes."""
+    """X_ref,off (None: not given), X_ref,on, each series' ``x_ref_on_kind`` and the notes.
+
+    ``not_dark`` and ``steady`` are what the render's ``run.json`` says of each series' off
+    reference and light (:func:`off_facts`; None entries: unknown), as FDI's rule takes them.
+    """
 
     off: Reference | None
     on: Reference
     kinds: list[str]
     fit: FitNotes
+    not_dark: list[bool | None]
+    steady: list[bool | None]
 
 
 def measured_references_of(
@@ -55,6 +61,7 @@ def measured_references_of(
     col = {(it.roi.name, it.plane): j for j, it in enumerate(items)}
     refs = measured_references(means, options, lambda name: [col[(name, it.plane)] for it in items])
     kinds = on_kinds(src, refs.on, items, options)
+    not_dark, steady = off_facts(src, items, options)
     fit = fit_notes(
         means[options.start_frame :],
         [it.label for it in items],
@@ -63,8 +70,54 @@ def measured_references_of(
         threshold=options.threshold,
         delta=options.delta,
         kinds=kinds,
+        not_dark=not_dark,
+        steady=steady,
     )
-    return MeasuredReferences(refs.off, refs.on, kinds, fit)
+    return MeasuredReferences(refs.off, refs.on, kinds, fit, not_dark, steady)
+
+
+def off_facts(
+    src: FrameSource, items: Sequence[Any], options: MeasureOptions
+) -> tuple[list[bool | None], list[bool | None]]:
+    """What the render's ``run.json`` says of each item for FDI's off-level rule.
+
+    (``not_dark``, ``steady``) per item (:func:`~flickervideo.metrics.off_level_cases`): the
+    ROI's ``light_steady`` from the render's ground truth; (A)'s verdict
+    (``x_ref_off_not_dark``) only when the off reference is the render's own (the same
+    ``reference_off_frames`` or ``reference_off_roi``, and threshold), unknown otherwise: the
+    truth's x_dark is not in the unit measured. All unknown for any other input (another
+    camera's video).
+    """
+    unknown: list[bool | None] = [None] * len(items)
+    run = _render_truth(src)
+    if run is None:
+        return unknown, list(unknown)
+    try:
+        own = run["scene"]["measure"]
+        truth = {e["name"]: e for e in run["ground_truth"]["rois"]}
+        same = (
+            _frames(own.get("reference_off_frames")) == options.reference_off_frames
+            and own.get("reference_off_roi") == options.reference_off_roi
+            and own.get("threshold") == options.threshold
+        )
+    except (KeyError, TypeError, AttributeError):
+        return unknown, list(unknown)
+
+    def fact(it: Any, key: str) -> bool | None:
+        entry = truth.get(it.roi.name)
+        value = entry.get(key) if isinstance(entry, dict) else None
+        return value if isinstance(value, bool) else None
+
+    steady = [fact(it, "light_steady") for it in items]
+    not_dark = [fact(it, "x_ref_off_not_dark") for it in items] if same else unknown
+    return not_dark, steady
+
+
+def _frames(v: Any) -> tuple[int, int] | None:
+    """A recorded ``[A, B]`` stretch as MeasureOptions holds it (None when not one)."""
+    if isinstance(v, list | tuple) and len(v) == 2 and all(isinstance(i, int) for i in v):
+        return int(v[0]), int(v[1])
+    return None
 
 
 def _render_truth(src: FrameSource) -> dict[str, Any] | None:

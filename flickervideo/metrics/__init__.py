@@ -3,7 +3,7 @@
 - :func:`fmi`, :func:`fdi`, :func:`mmp`: the metrics (seed paper eqs. 1-3), frames on axis 0;
 - references for MMP side by side (:data:`MMP_REFERENCES`: on level, DC equivalent, segment
   mean), the off reference and a saturation flag; whether they fit a series
-  (:func:`is_off_level`: FDI is undefined otherwise; :func:`on_reference_far`: MMP is low
+  (:func:`off_level_cases`: where FDI is undefined, and why; :func:`on_reference_far`: MMP is low
   because of X_ref,on) and the notes that say so;
 - :func:`phase_averaged`: each metric's value over uniformly distributed exposure phase;
 - the registry of metrics (:mod:`~flickervideo.metrics.registry`): the built-ins and users'
@@ -16,14 +16,18 @@ from . import builtin as _builtin  # noqa: F401 - registers the built-in metrics
 from .light_side import apparent_frequency, dominant_frequency, flicker_index, percent_flicker
 from .p2020 import fdi, fmi, mmp
 from .phase_average import PhaseAveraged, PhaseSignal, phase_averaged
+from .mmp_reference import mmp_reference_note, on_reference_far
 from .reference_fit import (
+    OFF_LEVEL_CASES,
     OFF_REFERENCE_HOW,
     FitNotes,
     fdi_undefined_note,
     fit_notes,
+    is_not_dark,
     is_off_level,
-    mmp_reference_note,
-    on_reference_far,
+    light_steady,
+    off_level_cases,
+    off_level_cases_from,
 )
 from .references import (
     MMP_REFERENCES,
@@ -55,6 +59,7 @@ __all__ = [
     "ENTRY_POINT_GROUP",
     "METRICS",
     "MMP_REFERENCES",
+    "OFF_LEVEL_CASES",
     "OFF_REFERENCE_HOW",
     "FitNotes",
     "Metric",
@@ -74,12 +79,16 @@ __all__ = [
     "flicker_index",
     "fmi",
     "get_metric",
+    "is_not_dark",
     "is_off_level",
+    "light_steady",
     "measured_references",
     "metric_names",
     "mmp",
     "mmp_reference_note",
     "off_level",
+    "off_level_cases",
+    "off_level_cases_from",
     "on_level",
     "on_reference_far",
     "on_reference_kinds",

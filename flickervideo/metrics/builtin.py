@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 from .light_side import dominant_frequency
 from .p2020 import fdi, fmi, mmp
-from .reference_fit import is_off_level
+from .reference_fit import is_off_level, light_steady
 from .registry import MetricContext, register_metric
 
 __all__: list[str] = []
@@ -36,14 +36,20 @@ def _fmi(x: Series, ctx: MetricContext) -> Any:
 def _fdi(x: Series, ctx: MetricContext) -> Any:
     """Flicker detection index against X_ref,off (eq. 2); NaN where X_ref,off is no off level.
 
-    NaN without an off reference, and where the series' mean is not distinguishable from
-    X_ref,off by FDI's own Weber test (:func:`~flickervideo.metrics.reference_fit.is_off_level`).
+    NaN without an off reference, and where X_ref,off is no off level for the series
+    (:func:`~flickervideo.metrics.reference_fit.off_level_cases`, with what the context knows of
+    the light: ``x_ref_off_not_dark``, and ``light_steady`` or the light's extremes).
     """
     if ctx.x_ref_off is None:
         return np.full(x.shape[1:], np.nan)
     off = np.maximum(np.asarray(ctx.x_ref_off, dtype=np.float64), 0.0)
     value = fdi(x, x_ref_off=off, threshold=ctx.threshold)
-    return np.where(is_off_level(x, x_ref_off=off, threshold=ctx.threshold), value, np.nan)
+    steady = ctx.light_steady
+    if steady is None and ctx.light_minimum is not None and ctx.light_maximum is not None:
+        steady = light_steady(ctx.light_minimum, ctx.light_maximum)
+    ok = is_off_level(x, x_ref_off=off, threshold=ctx.threshold,
+                      not_dark=ctx.x_ref_off_not_dark, steady=steady)  # fmt: skip
+    return np.where(ok, value, np.nan)
 
 
 @register_metric("mmp", higher_is="better")

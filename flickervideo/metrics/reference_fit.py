@@ -1,24 +1,35 @@
 """Whether a measurement's references fit its series: FDI's off level, MMP's on level.
 
-Exports :func:`is_off_level` with :func:`fdi_undefined_note`, :func:`on_reference_far` with
-:func:`mmp_reference_note`, and :func:`fit_notes` (:class:`FitNotes`), both applied to a
-measurement: the one place where ``render`` (``run.json``), ``measure`` (``metrics.json`` and
-its notes), the sweeps (through the built-in ``fdi``) and the report pages decide and word
-these two cases.
+Exports :func:`off_level_cases` (:func:`off_level_cases_from` for a series known by its mean
+and maximum, :func:`is_off_level` for the verdict alone, :func:`is_not_dark` and
+:func:`light_steady` for the facts a light model gives) with :func:`fdi_undefined_note`, and
+:func:`fit_notes` (:class:`FitNotes`), which applies them and MMP's
+(:func:`~flickervideo.metrics.mmp_reference.on_reference_far`) to a measurement: the one place
+where ``render`` (``run.json``), ``measure`` (``metrics.json`` and its notes), the sweeps
+(through the built-in ``fdi``) and the report pages decide and word these cases.
 
 FDI (the seed paper's eq. 2) counts the frames distinguishable from X_ref,off by a Weber test,
 (x - X_ref,off) / X_ref,off >= threshold. That presumes X_ref,off is an *off* level of the
-light. It is not for a series whose mean over the measured frames is not distinguishable from
-it by that same test: x_ref_off > 0 and (mean(x) - x_ref_off) / x_ref_off < threshold. This
-covers an off stretch of frames where the lamp is lit, a reference patch as bright as the ROI
-and an off reference equal to the signal's mean within the threshold; FDI there would read 0
-(the lamp "invisible") for a reason that is the reference's, so it is undefined instead (NaN in
-arrays, ``null`` in JSON). A black reference (x_ref_off <= 0) is always an off level.
+light. It is not one for a series, and FDI is undefined there (NaN in arrays, ``null`` in
+JSON) with a note saying which case holds and how to give an off reference, where
 
-MMP (eq. 3) counts the frames within delta x X_ref,on of X_ref,on. When the series' mean is
-farther than that from X_ref,on, few frames can be, whatever the flicker: MMP is low because of
-the reference (the seed paper's finding about the on-level reference: a PWM light's signal
-stays well below exposure x its on level). MMP stays defined there; a note says why it is low.
+- (A) ``not_dark``: X_ref,off is brighter by more than the threshold than the series with every
+  source at its lowest level, x_ref_off > (1 + threshold) x x_dark: the off stretch or patch was
+  not dark. Only a light model knows x_dark (a render's ground truth); in a sweep X_ref,off is
+  the model's off level itself, so this never holds there;
+- (B) no frame is distinguishable from X_ref,off (FDI would read 0), the series' mean is within
+  the threshold of it (|mean - x_ref_off| <= threshold x x_ref_off), and nothing says that the
+  lamp has a darker state: with a light model the ROI's light is steady (``steady``: its
+  maximum equals its minimum, a constant lamp), without one nothing is known
+  (``cannot_tell``: the video cannot tell a lamp that never lit from a reference that is not
+  dark).
+
+A lamp that has an off state and reads as off in every frame against a genuine off reference
+keeps FDI 0: that is the lamp vanishing (a short HDR exposure that misses every pulse). The
+facts beside the frames are tri-state per series: True, False, or unknown (None, NaN).
+
+MMP's part, whether X_ref,on holds MMP down, is :mod:`~flickervideo.metrics.mmp_reference`'s
+(:func:`on_reference_far`, :func:`mmp_reference_note`); :func:`fit_notes` words both.
 """
 
 from __future__ import annotations
@@ -32,28 +43,33 @@ import numpy.typing as npt
 
 from ..errors import ParameterError
 
+from .mmp_reference import NAMED, mmp_reference_note, on_reference_far
+
 if TYPE_CHECKING:
     from .references import Reference
 
 __all__ = [
+    "OFF_LEVEL_CASES",
     "OFF_REFERENCE_HOW",
     "FitNotes",
     "fdi_undefined_note",
     "fit_notes",
+    "is_not_dark",
     "is_off_level",
-    "mmp_reference_note",
-    "on_reference_far",
+    "light_steady",
+    "off_level_cases",
+    "off_level_cases_from",
 ]
 
-#: How to give FDI an off reference that is an off level (the note's advice).
+#: How to give FDI an off reference that is an off level (the notes' advice).
 OFF_REFERENCE_HOW = (
-    "so is an off stretch where the lamp is lit, or a reference patch as bright as the ROI; give "
-    "an off reference where the lamp is off: measure.reference_off_frames over a stretch where "
-    "it is off, measure.reference_off_roi naming an off patch, or --reference-off-frames A:B / "
-    "--reference-off-roi NAME on measure"
+    "give an off reference where the lamp is off: measure.reference_off_frames over a stretch "
+    "where it is off, measure.reference_off_roi naming an off patch, or --reference-off-frames "
+    "A:B / --reference-off-roi NAME on measure"
 )
-#: Series named in a note before "and N more".
-_NAMED = 4
+#: Why X_ref,off is no off level for a series, by the code :func:`off_level_cases` gives it
+#: (1, 2, 3; 0 is an off level): (A), (B) with a light model, (B) without one.
+OFF_LEVEL_CASES = ("not_dark", "steady", "cannot_tell")
 
 
 def _means(x: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -63,78 +79,170 @@ def _means(x: npt.ArrayLike) -> npt.NDArray[np.float64]:
     return np.asarray(np.mean(arr, axis=0))
 
 
-def _out(mask: npt.NDArray[np.bool_]) -> Any:
-    return bool(mask) if mask.ndim == 0 else mask
+def _out(mask: npt.NDArray[Any]) -> Any:
+    return mask.item() if mask.ndim == 0 else mask
 
 
-def is_off_level(x: npt.ArrayLike, *, x_ref_off: npt.ArrayLike, threshold: float = 0.1) -> Any:
-    """Whether X_ref,off is an off level for each series, so that FDI is defined there.
+def _tristate(v: Any) -> npt.NDArray[np.float64]:
+    """True/False/unknown as 1.0/0.0/NaN: None, or an array_like of bool and None (or NaN)."""
+    if v is None:
+        return np.asarray(np.nan)
+    arr = np.asarray(v)
+    if arr.dtype != object:
+        return arr.astype(np.float64)
+    flat = [np.nan if e is None else float(e) for e in arr.reshape(-1)]
+    return np.asarray(flat, dtype=np.float64).reshape(arr.shape)
+
+
+def is_not_dark(x_ref_off: npt.ArrayLike, *, x_dark: npt.ArrayLike, threshold: float) -> Any:
+    """Case (A): X_ref,off brighter than the series with every source at its lowest level.
+
+    Parameters
+    ----------
+    x_ref_off : float or (...) array_like
+        X_ref,off, in the unit of ``x_dark``.
+    x_dark : float or (...) array_like
+        The ROI's exact signal with each source (the background included) at its minimum
+        level: exposure x the sum over sources of its mean weight in the ROI x its minimum.
+    threshold : float
+        FDI's Weber threshold.
+
+    Returns
+    -------
+    bool or (...) ndarray of bool
+        x_ref_off > (1 + threshold) x x_dark (False where either is not finite).
+
+    Examples
+    --------
+    >>> is_not_dark(3.3, x_dark=2.75, threshold=0.1)  # the README's example scene
+    True
+    """
+    ref = np.asarray(x_ref_off, dtype=np.float64)
+    dark = np.asarray(x_dark, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        return _out(np.asarray(ref > (1.0 + threshold) * dark))
+
+
+def light_steady(minimum: npt.ArrayLike, maximum: npt.ArrayLike) -> Any:
+    """Whether each light is steady, its maximum equal to its minimum (no darker state).
+
+    Parameters
+    ----------
+    minimum, maximum : float or (...) array_like
+        The light's extremes (level units).
+
+    Returns
+    -------
+    bool or (...) ndarray of bool
+    """
+    return _out(np.asarray(np.asarray(maximum, np.float64) == np.asarray(minimum, np.float64)))
+
+
+def off_level_cases_from(
+    mean: npt.ArrayLike,
+    maximum: npt.ArrayLike,
+    *,
+    x_ref_off: npt.ArrayLike,
+    threshold: float = 0.1,
+    not_dark: Any = None,
+    steady: Any = None,
+) -> Any:
+    """:func:`off_level_cases` of series known by their mean and maximum (a limit over phase).
+
+    No frame is distinguishable from X_ref,off exactly when the brightest is not, by FDI's own
+    test (the Weber contrast is monotonic in x; with X_ref,off <= 0 a frame counts when x > 0).
+    """
+    mu = np.asarray(mean, dtype=np.float64)
+    top = np.asarray(maximum, dtype=np.float64)
+    ref = np.maximum(np.asarray(x_ref_off, dtype=np.float64), 0.0)  # as FDI takes it
+    with np.errstate(invalid="ignore", divide="ignore"):
+        seen = np.where(ref > 0, (top - ref) / np.where(ref > 0, ref, 1.0) >= threshold, top > 0)
+        near = np.abs(mu - ref) <= threshold * ref
+    dark, still = _tristate(not_dark), _tristate(steady)
+    b = ~seen & near & (still != 0.0) & np.isfinite(top)
+    cases = np.where(dark == 1.0, 1, np.where(b, np.where(still == 1.0, 2, 3), 0))
+    return _out(np.asarray(cases, dtype=np.int8))
+
+
+def off_level_cases(
+    x: npt.ArrayLike,
+    *,
+    x_ref_off: npt.ArrayLike,
+    threshold: float = 0.1,
+    not_dark: Any = None,
+    steady: Any = None,
+) -> Any:
+    """Whether X_ref,off is an off level for each series, and if not, which case holds.
 
     Parameters
     ----------
     x : (F, ...) array_like
         The measured frames of each series (the frames FDI counts).
     x_ref_off : float or (...) array_like
-        X_ref,off, in the unit of ``x``; broadcasts over the series.
+        X_ref,off, in the unit of ``x`` (taken as FDI takes it: below 0 as 0); broadcasts.
     threshold : float
         FDI's Weber threshold (P2020 and the seed paper: 0.1).
+    not_dark : None, bool or (...) array_like of bool and None
+        Case (A)'s verdict per series (:func:`is_not_dark`, known only with the light model;
+        None: unknown).
+    steady : None, bool or (...) array_like of bool and None
+        Whether the ROI's light is steady (:func:`light_steady`; None: no light model).
 
     Returns
     -------
-    bool or (...) ndarray of bool
-        False where x_ref_off > 0 and (mean(x) - x_ref_off) / x_ref_off < threshold (the
-        series' mean is not distinguishable from X_ref,off); True elsewhere, always where
-        x_ref_off <= 0 (black), and where the mean is not finite (FDI is NaN there anyway).
+    int or (...) ndarray of int8
+        0 where X_ref,off is an off level (FDI defined); else 1 + the index of the case in
+        :data:`OFF_LEVEL_CASES`: 1 (A) ``not_dark``; 2 (B) ``steady``; 3 (B) ``cannot_tell``.
+        A series holding NaN is 0 unless (A) holds (FDI is NaN there anyway).
 
     Examples
     --------
-    >>> is_off_level([[2.0], [2.2]], x_ref_off=2.0, threshold=0.1)  # mean 5 % above it
+    >>> int(off_level_cases([3.3, 3.3], x_ref_off=3.3, threshold=0.1, not_dark=True))
+    1
+    >>> int(off_level_cases([2.75, 2.75], x_ref_off=2.75, steady=False))  # a vanished lamp
+    0
+    >>> int(off_level_cases([2.75, 2.75], x_ref_off=2.75))  # another camera's video
+    3
+    """
+    arr = np.asarray(x, dtype=np.float64)
+    return off_level_cases_from(
+        _means(arr),
+        np.max(arr, axis=0),
+        x_ref_off=x_ref_off,
+        threshold=threshold,
+        not_dark=not_dark,
+        steady=steady,
+    )
+
+
+def is_off_level(
+    x: npt.ArrayLike,
+    *,
+    x_ref_off: npt.ArrayLike,
+    threshold: float = 0.1,
+    not_dark: Any = None,
+    steady: Any = None,
+) -> Any:
+    """Whether X_ref,off is an off level for each series, so that FDI is defined there.
+
+    :func:`off_level_cases` == 0, with the same parameters.
+
+    Examples
+    --------
+    >>> is_off_level([[2.0], [2.05]], x_ref_off=2.0, threshold=0.1)  # nothing known: (B)
     array([False])
     >>> bool(is_off_level([0.5, 3.0], x_ref_off=0.5))
     True
     """
-    mean = _means(x)
-    ref = np.asarray(x_ref_off, dtype=np.float64)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        contrast = (mean - ref) / np.where(ref > 0, ref, 1.0)
-        lit = (ref > 0) & (contrast < threshold)
-    return _out(np.asarray(~lit))
-
-
-def on_reference_far(x: npt.ArrayLike, *, x_ref_on: npt.ArrayLike, delta: float = 0.1) -> Any:
-    """Whether each series' mean is farther than delta x X_ref,on from X_ref,on.
-
-    There MMP (the fraction of frames within delta x X_ref,on of it) is low because of the
-    reference, not the flicker (:func:`mmp_reference_note` says so).
-
-    Parameters
-    ----------
-    x : (F, ...) array_like
-        The measured frames of each series.
-    x_ref_on : float or (...) array_like
-        X_ref,on, in the unit of ``x``; broadcasts over the series.
-    delta : float
-        MMP's relative tolerance (the seed paper: 0.1).
-
-    Returns
-    -------
-    bool or (...) ndarray of bool
-        |mean(x) - x_ref_on| > delta x x_ref_on (False where either is not finite).
-
-    Examples
-    --------
-    >>> bool(on_reference_far([5.0, 6.0], x_ref_on=8.25, delta=0.1))  # mean 5.5
-    True
-    """
-    mean = _means(x)
-    ref = np.asarray(x_ref_on, dtype=np.float64)
-    with np.errstate(invalid="ignore"):
-        return _out(np.asarray(np.abs(mean - ref) > delta * ref))
+    cases = off_level_cases(
+        x, x_ref_off=x_ref_off, threshold=threshold, not_dark=not_dark, steady=steady
+    )
+    return _out(np.asarray(np.asarray(cases) == 0))
 
 
 def _named(names: Sequence[str]) -> str:
-    shown = ", ".join(repr(n) for n in names[:_NAMED])
-    more = len(names) - _NAMED
+    shown = ", ".join(repr(n) for n in names[:NAMED])
+    more = len(names) - NAMED
     return shown + (f" and {more} more" if more > 0 else "")
 
 
@@ -143,9 +251,10 @@ def fdi_undefined_note(
     *,
     reference: str,
     threshold: float,
+    case: str,
     how: str = OFF_REFERENCE_HOW,
 ) -> str:
-    """The note for series whose FDI is undefined (:func:`is_off_level` False).
+    """The note for series whose FDI is undefined, by the case (:data:`OFF_LEVEL_CASES`).
 
     Parameters
     ----------
@@ -155,60 +264,35 @@ def fdi_undefined_note(
         What X_ref,off is (``Reference.source``: "mean of each ROI over frames 0..29").
     threshold : float
         FDI's Weber threshold.
+    case : str
+        ``not_dark`` (A), ``steady`` (B with a light model) or ``cannot_tell`` (B without).
     how : str
-        What else is no off level, and how to give one instead (:data:`OFF_REFERENCE_HOW`).
+        How to give an off reference instead (:data:`OFF_REFERENCE_HOW`).
     """
+    if case not in OFF_LEVEL_CASES:
+        raise ParameterError(f"case must be one of {', '.join(OFF_LEVEL_CASES)}, got {case!r}")
     what = series if isinstance(series, str) else _named(list(series))
-    return (
-        f"FDI undefined for {what}: X_ref,off ({reference}) is no off level there, the series' "
-        f"mean over the measured frames being less than the threshold ({100 * threshold:g} %) "
-        f"above it by FDI's own Weber test ((mean - X_ref,off) / X_ref,off < {threshold:g}), "
-        f"so FDI cannot tell whether the lamp is seen; {how}"
-    )
-
-
-def mmp_reference_note(
-    series: Sequence[str],
-    ratios: Sequence[float],
-    *,
-    reference: str,
-    delta: float,
-    kinds: Sequence[str] | None = None,
-) -> str:
-    """The note for series whose MMP is low because of X_ref,on (:func:`on_reference_far`).
-
-    Parameters
-    ----------
-    series : sequence of str
-        The series' names (ROIs).
-    ratios : sequence of float
-        X_ref,on over each series' mean over the measured frames.
-    reference : str
-        What X_ref,on is (``Reference.source``).
-    delta : float
-        MMP's tolerance.
-    kinds : sequence of str, optional
-        Each series' ``x_ref_on_kind`` (``on_level_patch``, ``frames A:B``, ...).
-    """
-    names = list(series)
-    parts = []
-    for j, (n, r) in enumerate(zip(names[:_NAMED], ratios, strict=False)):
-        kind = f", {kinds[j]}" if kinds is not None else ""
-        parts.append(f"{n!r} (X_ref,on is {r:.3g}x its mean{kind})")
-    more = len(names) - _NAMED
-    what = ", ".join(parts) + (f" and {more} more" if more > 0 else "")
-    paper = (
-        "the seed paper's finding about the on-level reference (a PWM lamp's signal stays "
-        "below exposure x its on level): "
-        if any(r > 1 for r in ratios)
-        else ""
-    )
-    return (
-        f"MMP is low because of X_ref,on, not the flicker, for {what}: X_ref,on ({reference}) "
-        f"is farther than delta ({100 * delta:g} %) from the series' mean, and MMP counts the "
-        f"frames within delta x X_ref,on of X_ref,on; {paper}a DC-equivalent reference or the "
-        f"segment mean measures the flicker instead; see README, 'Which X_ref,on'"
-    )
+    pct = f"{100 * threshold:g} %"
+    if case == "not_dark":
+        why = (
+            f"it is more than the threshold ({pct}) brighter than the series with every light "
+            f"at its lowest level (X_ref,off > (1 + {threshold:g}) x x_dark, the ROI's exact "
+            "signal with each source at its minimum), so the off stretch or patch was not dark"
+        )
+    else:
+        seen = (
+            f"no frame is distinguishable from it by FDI's Weber test ((x - X_ref,off) / "
+            f"X_ref,off < {threshold:g}: FDI would read 0) and the series' mean is within the "
+            f"threshold ({pct}) of it"
+        )
+        why = (
+            f"{seen}, and the ROI's light is steady (its maximum equals its minimum: it has no "
+            "darker state), so X_ref,off is that light's own level"
+            if case == "steady"
+            else f"{seen}, and nothing is known of the lamp: this video cannot tell a lamp that "
+            "never lit from a reference that is not dark"
+        )
+    return f"FDI undefined for {what}: X_ref,off ({reference}) is no off level there: {why}; {how}"
 
 
 @dataclass(frozen=True)
@@ -234,6 +318,8 @@ def fit_notes(
     threshold: float,
     delta: float,
     kinds: Sequence[str] | None = None,
+    not_dark: Any = None,
+    steady: Any = None,
 ) -> FitNotes:
     """The FDI and MMP notes of n series against their references (:class:`FitNotes`).
 
@@ -251,6 +337,9 @@ def fit_notes(
         FDI's threshold and MMP's tolerance.
     kinds : sequence of str, optional
         Each series' ``x_ref_on_kind``, named in the MMP notes.
+    not_dark, steady : optional
+        What the light model says of each series (:func:`off_level_cases`), as the built-in
+        ``fdi`` was given them.
     """
     arr = np.asarray(x, dtype=np.float64).reshape(np.shape(x)[0], -1)
     n = len(names)
@@ -258,18 +347,36 @@ def fit_notes(
     mmp: list[str | None] = [None] * n
     notes = []
     if off is not None:
-        defined = np.atleast_1d(is_off_level(arr, x_ref_off=off.values, threshold=threshold))
-        lit: list[int] = np.flatnonzero(~defined).tolist()
+        cases = np.broadcast_to(
+            off_level_cases(arr, x_ref_off=off.values, threshold=threshold, not_dark=not_dark,
+                            steady=steady),  # fmt: skip
+            (n,),
+        )
+        for code, case in enumerate(OFF_LEVEL_CASES, start=1):
+            cols: list[int] = np.flatnonzero(cases == code).tolist()
+            for j in cols:
+                fdi[j] = fdi_undefined_note(
+                    [names[j]], reference=off.source, threshold=threshold, case=case
+                )
+            if cols:
+                notes.append(
+                    fdi_undefined_note([names[j] for j in cols], reference=off.source,
+                                       threshold=threshold, case=case)  # fmt: skip
+                )
+    notes += _mmp_notes(arr, names, mmp, on=on, delta=delta, kinds=kinds)
+    return FitNotes(fdi, mmp, notes)
 
-        def fdi_note(cols: Sequence[int]) -> str:
-            return fdi_undefined_note(
-                [names[j] for j in cols], reference=off.source, threshold=threshold
-            )
 
-        for j in lit:
-            fdi[j] = fdi_note([j])
-        if lit:
-            notes.append(fdi_note(lit))
+def _mmp_notes(
+    arr: npt.NDArray[np.float64],
+    names: Sequence[str],
+    mmp: list[str | None],
+    *,
+    on: Reference,
+    delta: float,
+    kinds: Sequence[str] | None,
+) -> list[str]:
+    """Fill ``mmp`` with each far series' note (:func:`on_reference_far`); the one note, or none."""
     ref = np.maximum(np.asarray(on.values, dtype=np.float64).reshape(-1), 0.0)  # as MMP takes it
     far: list[int] = np.flatnonzero(
         np.atleast_1d(on_reference_far(arr, x_ref_on=ref, delta=delta))
@@ -289,6 +396,4 @@ def fit_notes(
 
     for j in far:
         mmp[j] = mmp_note([j])
-    if far:
-        notes.append(mmp_note(far))
-    return FitNotes(fdi, mmp, notes)
+    return [mmp_note(far)] if far else []

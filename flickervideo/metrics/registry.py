@@ -105,6 +105,13 @@ class MetricContext:
         FDI's Weber threshold and MMP's tolerance.
     saturation_level : float, array_like or None
         The level a clipped series reaches (full well), None when not known.
+    x_ref_off_not_dark : bool, array_like or None
+        Whether X_ref,off is brighter than each series with every light at its lowest level by
+        more than the threshold (case (A) of :func:`~flickervideo.metrics.off_level_cases`),
+        known only with the light model; None (or None entries): unknown.
+    light_steady : bool, array_like or None
+        Whether each series' light is steady (its maximum equals its minimum); None: taken from
+        ``light_minimum`` and ``light_maximum`` when both are given, else unknown.
     """
 
     x_ref_off: Any = None
@@ -118,6 +125,8 @@ class MetricContext:
     threshold: float = 0.1
     delta: float = 0.1
     saturation_level: Any = None
+    x_ref_off_not_dark: Any = None
+    light_steady: Any = None
 
 
 @dataclass(frozen=True)

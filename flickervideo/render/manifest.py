@@ -30,6 +30,7 @@ from ..metrics import (
     evaluate_metrics,
     fit_notes,
     get_metric,
+    is_not_dark,
     measured_references,
     on_reference_kinds,
 )
@@ -207,10 +208,11 @@ class ManifestWriter(Writer):
     def _add_metrics(self, entries: list[dict[str, Any]]) -> list[str]:
         """The metrics of the exact series, from the registry, with the scene's measure defaults.
 
-        FMI always; FDI with an off reference (null where it is no off level: ``fdi_note``
-        says why); MMP with the on reference (or the segment mean), named by ``x_ref_on_kind``
-        (``mmp_note`` when it is far from the series' mean); and the render's extra metrics by
-        output name. Returns the notes on the references for the whole render.
+        FMI always; FDI with an off reference (null where it is no off level, by the light
+        model's facts recorded beside it: ``x_dark``, ``light_steady``, ``x_ref_off_not_dark``;
+        ``fdi_note`` says why); MMP with the on reference (or the segment mean), named by
+        ``x_ref_on_kind`` (``mmp_note`` when it is far from the series' mean); and the render's
+        extra metrics by output name. Returns the notes on the references for the whole render.
         """
         m = self.plan.scene.measure
         names = self.truth.names
@@ -218,6 +220,9 @@ class ManifestWriter(Writer):
         refs = measured_references(series, m, lambda roi: [names.index(roi)] * len(names))
         off, on = refs.off, refs.on
         x = series[m.start_frame :]
+        dark, steady = self._dark_facts()
+        not_dark = None if off is None else is_not_dark(off.values, x_dark=dark,
+                                                        threshold=m.threshold)  # fmt: skip
         ctx = MetricContext(
             x_ref_off=None if off is None else off.values,
             x_ref_on={on.kind: on.values},
@@ -225,16 +230,20 @@ class ManifestWriter(Writer):
             exposure_ms=self.plan.scene.camera.exposure_ms,
             threshold=m.threshold,
             delta=m.delta,
+            x_ref_off_not_dark=not_dark,
+            light_steady=steady,
         )
         builtin = [get_metric(n) for n in ("fmi", "fdi", "mmp")]
         values = evaluate_metrics(builtin + list(self.metrics), x, ctx)
         kinds = on_reference_kinds(on, **self._light_levels(on))
         fit = fit_notes(x, names, off=off, on=on, threshold=m.threshold, delta=m.delta,
-                        kinds=kinds)  # fmt: skip
+                        kinds=kinds, not_dark=not_dark, steady=steady)  # fmt: skip
         for j, e in enumerate(entries):
             e["fmi"] = float(values["fmi"][j])
-            if off is not None:
+            e["x_dark"], e["light_steady"] = float(dark[j]), bool(steady[j])
+            if off is not None and not_dark is not None:
                 e["x_ref_off"] = float(off.values[j])
+                e["x_ref_off_not_dark"] = bool(not_dark[j])
                 fdi = float(values["fdi"][j])
                 e["fdi"] = fdi if math.isfinite(fdi) else None  # JSON: null, never NaN
                 e["fdi_note"] = fit.fdi[j]
@@ -246,6 +255,19 @@ class ManifestWriter(Writer):
                 if key not in ("fmi", "fdi", f"mmp_{on.kind}"):
                     e[key] = v[j].item()
         return fit.notes
+
+    def _dark_facts(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+        """(n_roi,) x_dark and light_steady of each ROI, for FDI's off-level rule.
+
+        x_dark is the ROI's exact signal with each source (the background included) at its
+        minimum level, in the unit of the first exposure's series (au, or electrons: the truth's
+        ``dark`` times that exposure's sensitivity); ``light_steady`` whether the ROI's main
+        light is steady (:func:`~flickervideo.metrics.off_level_cases`).
+        """
+        entries, sens = self.truth.entries, self.plan.scene.sensitivities[0]
+        dark = np.array([sens * entries[n]["dark"] for n in self.truth.names], dtype=np.float64)
+        steady = np.array([entries[n]["light_steady"] for n in self.truth.names], dtype=bool)
+        return dark, steady
 
     def _light_levels(self, on: Reference) -> dict[str, list[float]]:
         """Each ROI's watched light at its on level and time average, as the on patch records it.

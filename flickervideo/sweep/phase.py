@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ..metrics import PhaseSignal, is_off_level, phase_averaged
+from ..metrics import PhaseSignal, light_steady, off_level_cases_from, phase_averaged
 from .looped import looped_light
 from .pixel import Batch
 
@@ -37,8 +37,9 @@ def phase_columns(
 
     ``x_ref_off`` and ``refs`` (``on_level``, ``dc_equivalent``) are the batch's (b,) model
     references; the segment mean's phase-averaged limit is the mean over phase.
-    ``fdi_phase_avg`` is NaN where that mean is not distinguishable from X_ref,off, as ``fdi``
-    is on the frames (:func:`~flickervideo.metrics.is_off_level`).
+    ``fdi_phase_avg`` is NaN where X_ref,off is no off level by the rule ``fdi`` follows on the
+    frames (:func:`~flickervideo.metrics.off_level_cases_from`) on the mean and maximum over
+    phase: in a sweep X_ref,off is the light's own off level, so only where the light is steady.
     """
     m = plan.sweep.measure
     b = batch.size
@@ -70,9 +71,11 @@ def phase_columns(
             signal=sig,
         )
         out["x_min_any_phase"][i], out["x_max_any_phase"][i] = pa.x_min, pa.x_max
-        # FDI's rule (metrics.is_off_level) on the mean over phase, as the built-in's on the frames
-        lit = not is_off_level([pa.x_mean], x_ref_off=float(x_ref_off[i]), threshold=m.threshold)
-        out["fmi_phase_avg"][i], out["fdi_phase_avg"][i] = pa.fmi, np.nan if lit else pa.fdi
+        # FDI's rule (metrics.off_level_cases) over phase, as the built-in's on the frames
+        case = off_level_cases_from(pa.x_mean, pa.x_max, x_ref_off=float(x_ref_off[i]),
+                                    threshold=m.threshold,
+                                    steady=light_steady(light.minimum(), light.maximum()))  # fmt: skip
+        out["fmi_phase_avg"][i], out["fdi_phase_avg"][i] = pa.fmi, np.nan if case else pa.fdi
         for k in m.references:
             pk = phase_averaged(light, exposure_ms=e_ms, x_ref_on=on[k], delta=m.delta, signal=sig)
             out[f"mmp_{k}_phase_avg"][i] = pk.mmp

@@ -2,8 +2,9 @@
 
 Exports :func:`fdi_undefined_line` and :func:`with_fdi_undefined`. The built-in ``fdi`` is NaN
 where X_ref,off (the light's off level through the pixel, in a sweep) is no off level for the
-series (:func:`~flickervideo.metrics.is_off_level`); the summary says for how many
-configurations, and why, under its table of the metrics.
+series (:func:`~flickervideo.metrics.off_level_cases`: in a sweep only case (B) with the light
+model, a steady light); the summary says for how many configurations, and why, under its table
+of the metrics.
 """
 
 from __future__ import annotations
@@ -25,9 +26,9 @@ _SECTION = "## Metrics over all configurations\n"
 #: Why X_ref,off of a sweep can be no off level, and what to change.
 _HOW = (
     "in a sweep X_ref,off is the light's own off level (exposure x its minimum) through the "
-    "pixel, so these are lights whose mean stays that close to their minimum (a low duty cycle "
-    "over a bright off level, or a finite video that rarely catches the pulses); a darker off "
-    "level (light.offset) gives FDI a black or distinguishable reference"
+    "pixel, so these are steady lights (a constant light, a PWM of contrast 0), whose one level "
+    "is their off level; FDI needs a light with a darker state (a lamp that has an off state "
+    "keeps FDI 0 where it reads as off in every frame)"
 )
 
 
@@ -51,7 +52,7 @@ def fdi_undefined_line(plan: SweepPlan, results: Path) -> str | None:
     threshold = plan.sweep.measure.threshold
     what = f"{undefined} of {plan.n} configurations"
     note = fdi_undefined_note(what, reference="the light's off level", threshold=threshold,
-                              how=_HOW)  # fmt: skip
+                              case="steady", how=_HOW)  # fmt: skip
     return f"{note}.\n"
 
 
