@@ -45,6 +45,9 @@ from flickervideo.study import P2020Config, run_p2020_study
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FMI_TOL = 2.0**-22
+#: Each ROUND_TRIP ROI's lowest light level: the LED's off level, the AC lamp's offset, the
+#: constants'.
+LOWEST = {"led": 0.25, "lamp": 0.1, "dc": 0.5, "background": 0.05}
 
 ROUND_TRIP = """\
 name: roundtrip
@@ -121,9 +124,14 @@ def test_metrics_of_a_render_equal_those_of_its_exact_ground_truth(rendered, tmp
         assert np.all(np.abs(weber - 0.1) > 1e-5), r["name"]
         assert np.all(np.abs(np.abs(x - on) - 0.1 * on) > 1e-5 * on), r["name"]
         fmi = (x.max() - x.min()) / (x.max() + x.min())
-        # undefined (null) where the mean is within FDI's threshold of X_ref,off: a steady
-        # light whose off frames are lit (dc, background) has no off level to compare with
-        fdi = np.mean(weber >= 0.1) if (on - off) / off >= 0.1 else None
+        # FDI's off-level rule (README, "Which X_ref,off"): undefined (null) where the off
+        # stretch is brighter than the ROI with its light at its lowest level (4 ms x the level
+        # of LOWEST) by more than 10 % (the lamp: 0.3 against its AC's 0.1), or where no frame is
+        # distinguishable from it and the light is steady (dc, background)
+        name = r["name"]
+        not_dark = off > 1.1 * 4 * LOWEST[name]
+        steady_at_it = name in ("dc", "background") and np.all(weber < 0.1)
+        fdi = None if not_dark or steady_at_it else np.mean(weber >= 0.1)
         mmp = np.mean(np.abs(x - on) <= 0.1 * on)
         assert r["frames"] == 28
         assert r["fmi"] == pytest.approx(fmi, abs=FMI_TOL)
@@ -206,10 +214,13 @@ def test_png_sequence_means_and_metrics_by_hand(tmp_path):
     assert sq["x_ref_off"] == 50.0 and sq["fdi"] == pytest.approx(4 / 6)
     # segment mean 111, |x - 111| <= 11.1 only for 100
     assert sq["x_ref_on"] == pytest.approx(111.0) and sq["mmp"] == pytest.approx(1 / 6)
-    # bg is its own off reference: its mean is no off level for it, so FDI is undefined
+    # bg is its own off reference: no frame distinguishable, its mean the reference, and
+    # nothing known of a PNG sequence's lamps: FDI is undefined (README, "Which X_ref,off")
     assert bg["fmi"] == 0.0 and bg["fdi"] is None and bg["mmp"] == 1.0
     assert bg["fdi_note"].startswith("FDI undefined for 'bg': X_ref,off (mean of ROI 'bg'")
-    assert sq["fdi_note"] is None and hot["fdi_note"] is not None  # hot: 30.6 below 50
+    assert "this video cannot tell a lamp that never lit" in bg["fdi_note"]
+    # hot: 30.6 on average, far below 50 (not within 10 % of it): a number, no frame seen
+    assert sq["fdi_note"] is None and hot["fdi_note"] is None and hot["fdi"] == 0.0
     # hot: 30 everywhere except one 255 pixel in frame 2
     assert hot["max"] == pytest.approx(30 + 225 / 60)
     assert (sq["saturated"], bg["saturated"], hot["saturated"]) == (False, False, True)

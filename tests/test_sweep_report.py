@@ -366,3 +366,37 @@ def test_a_two_value_line_plot_is_ticked_with_its_values(tmp_path):
     (line,) = ax.get_lines()  # fmi alone: saturated is constant
     assert line.get_label() == "fmi"
     np.testing.assert_array_equal(line.get_ydata(), df["fmi"])
+
+
+ROUNDED = textwrap.dedent(
+    '''
+    import numpy as np
+
+    def rounded(x, ctx):
+        """0.1, or 0.1 + 1e-15 in every other series: values that differ only by rounding."""
+        return 0.1 + 1e-15 * (np.arange(x.shape[1]) % 2)
+    '''
+)
+
+
+def test_a_metric_constant_to_rounding_has_no_figure_only_its_line(tmp_path):
+    # values 1e-14 of themselves apart: a heat map would tick its colour bar "1e-14+1e-1"
+    path = tmp_path / "rounded_metric.py"
+    path.write_text(ROUNDED, encoding="utf-8")
+    axes = {"light.duty_cycle": [0.1, 0.5, 0.9], "light.frequency_hz": [70, 89, 241, 415]}
+    plan, folder, df = _run(tmp_path, small("r", axes, ["fmi", f"{path}:rounded"]))
+    assert df["rounded"].max() - df["rounded"].min() == pytest.approx(1e-15, rel=0.2)
+    figs = _drawn(plan, folder)
+    assert list(figs) == ["map_fmi_light.duty_cycle_light.frequency_hz.png"]
+    for fig in figs.values():
+        _assert_short_labels(fig)
+        for ax in fig.axes:  # the colour bar's too
+            assert ax.yaxis.get_offset_text().get_text() == ""
+    summary = (folder / "summary.md").read_text(encoding="utf-8")
+    assert "\n- rounded: 0.1 in every configuration (no figure)\n" in summary
+    assert not list((folder / "figures").glob("*rounded*"))
+    # the threshold is the report's axes' own
+    from flickervideo.report.html.figures import CONSTANT_REL
+    from flickervideo.sweep.aggregate import CONSTANT_REL as SWEEP_CONSTANT_REL
+
+    assert SWEEP_CONSTANT_REL == CONSTANT_REL

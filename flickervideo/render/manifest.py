@@ -34,6 +34,7 @@ from ..metrics import (
     measured_references,
     on_reference_kinds,
 )
+from .dark import dark_signals
 from .plan import RenderPlan
 from .truth import RoiTruth
 
@@ -259,15 +260,14 @@ class ManifestWriter(Writer):
     def _dark_facts(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
         """(n_roi,) x_dark and light_steady of each ROI, for FDI's off-level rule.
 
-        x_dark is the ROI's exact signal with each source (the background included) at its
-        minimum level, in the unit of the first exposure's series (au, or electrons: the truth's
-        ``dark`` times that exposure's sensitivity); ``light_steady`` whether the ROI's main
-        light is steady (:func:`~flickervideo.metrics.off_level_cases`).
+        x_dark is the ROI's exact signal with every light at its lowest level, in the unit of
+        the first exposure's series (:func:`~flickervideo.render.dark.dark_signals`);
+        ``light_steady`` whether the ROI's main light is steady
+        (:func:`~flickervideo.metrics.off_level_cases`).
         """
-        entries, sens = self.truth.entries, self.plan.scene.sensitivities[0]
-        dark = np.array([sens * entries[n]["dark"] for n in self.truth.names], dtype=np.float64)
+        entries = self.truth.entries
         steady = np.array([entries[n]["light_steady"] for n in self.truth.names], dtype=bool)
-        return dark, steady
+        return dark_signals(self.plan, self.truth), steady
 
     def _light_levels(self, on: Reference) -> dict[str, list[float]]:
         """Each ROI's watched light at its on level and time average, as the on patch records it.

@@ -72,15 +72,13 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
     ``area``, ``light_long_run_mean`` (exposure x each source's long-run time average x its
     mean weight in the ROI: au, or the first exposure's electrons before its sensitivity; a
     schedule's time average is its last segment's, so this is not the mean of the video),
-    ``dark`` (the same with each source at its minimum: the ROI with every light at its lowest
-    level), ``main_source`` (the light with most weight), ``light_steady`` (whether its maximum
-    equals its minimum: a constant lamp, with no darker state) and its
+    ``main_source`` (the light with most weight), ``light_steady`` (whether its maximum equals
+    its minimum: a constant lamp, with no darker state) and its
     ``main_source_share``, ``fundamental_hz`` and ``apparent_frequency_hz`` of the main source
     over the measured stretch, and ``frequency_note`` (None, or why there is no frequency).
     """
     cam = plan.scene.camera
     means = np.array([src.mean() for src in plan.sources])
-    minima = np.array([float(src.minimum()) for src in plan.sources])
     boxes = _boxes(plan)
     out: dict[str, Any] = {}
     for roi in plan.scene.rois:
@@ -96,9 +94,10 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
             "weights": w,
             "area": area,
             "light_long_run_mean": float(cam.exposure_ms * np.sum(share * means)),
-            "dark": float(cam.exposure_ms * np.sum(share * minima)),
             "main_source": plan.names[main],
-            "light_steady": bool(light_steady(minima[main], plan.sources[main].maximum())),
+            "light_steady": bool(
+                light_steady(plan.sources[main].minimum(), plan.sources[main].maximum())
+            ),
             "main_source_share": float(share[main]),
             "fundamental_hz": f0,
             "apparent_frequency_hz": None

@@ -25,6 +25,7 @@ from .spec import AxisSpec
 
 __all__ = [
     "AGREEMENT_ROWS",
+    "CONSTANT_REL",
     "Agreement",
     "PairGrid",
     "Stats",
@@ -40,6 +41,10 @@ __all__ = [
 
 #: Most configurations used to compare two metrics (rank correlation, scatter, disagreements).
 AGREEMENT_ROWS = 200_000
+#: A metric whose range over the sweep is at most this fraction of its magnitude is constant
+#: (values that differ only by rounding, 1e-14 of themselves): the report's axes use the same
+#: (``report.html.figures.CONSTANT_REL``, a later stage, so it is not imported here).
+CONSTANT_REL = 1e-9
 _BINS = 40  # cells per axis of a sampled space's maps
 #: The built-in outputs a user metric is compared with.
 REFERENCE_OUTPUTS = ("fmi", "fdi", "mmp_on_level", "mmp_dc_equivalent", "mmp_segment_mean")
@@ -73,8 +78,22 @@ class Stats(NamedTuple):
 
     @property
     def constant(self) -> bool:
-        """Whether every configuration has the same finite value."""
-        return self.finite == self.rows > 0 and self.minimum == self.maximum
+        """Whether every configuration has the same finite value, to :data:`CONSTANT_REL`.
+
+        A heat map of values that differ only by rounding would draw that rounding, with a
+        colour bar ticked ``1e-14+1e-1``; the summary gives the value instead.
+        """
+        return self.finite == self.rows > 0 and _within_rounding(self.minimum, self.maximum)
+
+
+def _within_rounding(lo: float, hi: float) -> bool:
+    """Whether values from ``lo`` to ``hi`` are one constant, to :data:`CONSTANT_REL`."""
+    return hi - lo <= CONSTANT_REL * max(abs(lo), abs(hi))
+
+
+def _flat(v: npt.NDArray[np.float64]) -> bool:
+    """Whether the (n >= 1,) values are one constant, to :data:`CONSTANT_REL`."""
+    return _within_rounding(float(v.min()), float(v.max()))
 
 
 def statistics(results: Path, columns: Sequence[str]) -> dict[str, Stats]:
@@ -285,7 +304,7 @@ def agreement(
         ok = np.isfinite(a) & np.isfinite(b)
         gaps = np.array([])
         order = np.array([], dtype=int)
-        if ok.sum() < 3 or np.ptp(a[ok]) == 0 or np.ptp(b[ok]) == 0:
+        if ok.sum() < 3 or _flat(a[ok]) or _flat(b[ok]):  # ranks of rounding say nothing
             rho = float("nan")
         else:
             oa, ob = sign[metric] * a[ok], sign[other] * b[ok]

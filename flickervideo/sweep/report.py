@@ -105,6 +105,8 @@ def report_contents(plan: SweepPlan, folder: Path) -> Contents:
             figures.append((f"map_{m}_{x}_{y}.png", draw))
     tests = []
     for u in user_outputs(metrics):
+        if stats[u].constant:  # no ranks to compare: its one line says so
+            continue
         others = [o for o in REFERENCE_OUTPUTS if o in metrics]
         items = agreement(plan, results, u, others, directions=directions)
         if items:
