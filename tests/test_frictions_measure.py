@@ -27,8 +27,9 @@ Where the expected values come from:
   linear signal (its exact series) and 0.817 on the sRGB codes; on the default chart FDI is 1 on
   the 10 %-duty patches of 180 Hz and above (their Weber contrast, (0.25 + 0.05) / 0.25 - 1 =
   0.2 at the time average, is above the threshold 0.1) and about 0 on codes, where their mean
-  is within the threshold of the off stretch's, so that FDI is now undefined there (null, the
-  rule of ``metrics.is_off_level``);
+  is within the threshold of the off stretch's: a number, since each lamp has an off state
+  (its PWM's off level, the off stretch) that the run.json beside the video records, so the
+  off stretch is an off level for it (``metrics.off_level_cases``);
 - **Sprague interpolation**: the quintic of Sprague (1880) with the coefficients CIE 167:2005
   tabulates (also in Westland, Ripamonti and Cheung, *Computational Colour Science using
   MATLAB*, 2nd ed., 2012, section 3.4), evaluated here by hand between tabulated nodes.
@@ -253,12 +254,13 @@ def test_lossless_mkv_reproduces_the_ground_truth_as_linear_codes(traffic):
 
 
 def test_default_chart_fdi_on_10_percent_patches(chart):
-    """The friction: FDI 1 on the linear signal, undefined on sRGB codes, 1 again decoded.
+    """The friction: FDI 1 on the linear signal, about 0 on sRGB codes, 1 again decoded.
 
     A quarter-size chart (its levels, schedules and measurement stretches kept) for speed; the
     full-size chart gave FDI 0 on the codes of all five fast 10 % patches and a changed FDI on
-    all eight 10 % patches (measured), this one at most 0.05 on the fast ones; on codes their
-    mean is within the threshold of the off stretch's, which is then no off level for them.
+    all eight 10 % patches (measured), this one at most 0.05 on the fast ones: on codes their
+    mean is within the threshold of the off stretch's, which stays their off level (each lamp
+    has an off state, as the render's run.json says), so FDI is the number the codes give.
     """
     truth = _truth(chart)
     exr = _measure(chart, None)
@@ -273,9 +275,10 @@ def test_default_chart_fdi_on_10_percent_patches(chart):
     bounds = _intervals(truth, _white(chart), mp4.options, _srgb_bounds)
     for j in fast:
         assert exr.rois[j]["fdi"] == 1.0 and bounds[j]["fdi"] == (1.0, 1.0)
-        # the friction: on the codes the patch's mean is within 10 % of the off stretch's, so
-        # that stretch is no off level for it and FDI is undefined (it read about 0 before)
-        assert codes.rois[j]["fdi"] is None and codes.rois[j]["fdi_note"] is not None
+        # the friction: on the codes the patch's mean is within 10 % of the off stretch's, and
+        # few frames or none reach 10 % above it: FDI about 0, a number (not undefined)
+        assert codes.rois[j]["fdi"] is not None and codes.rois[j]["fdi"] <= 0.05
+        assert codes.rois[j]["fdi_note"] is None
         assert mp4.rois[j]["fdi"] == 1.0
     _assert_within(mp4, bounds)
     assert mp4.rois[0]["fdi"] == exr.rois[0]["fdi"]

@@ -47,7 +47,12 @@ background: {{level: 0.1}}
 lights:
   - name: a
     rect: [4, 4, 12, 10]
-    source: {{kind: pwm, frequency_hz: {f}, duty_cycle: 0.3, offset: 0.2, contrast: 1}}
+    source:  # at its off level over the off stretch, frames 0-1 (rows end by 50 ms)
+      kind: schedule
+      change_times_s: [0.06]
+      lights:
+        - {{kind: constant, level: 0.2}}
+        - {{kind: pwm, frequency_hz: {f}, duty_cycle: 0.3, offset: 0.2, contrast: 1}}
   - name: steady
     rect: [18, 4, 10, 10]
     source: {{kind: constant, level: 0.5}}

@@ -186,9 +186,10 @@ def test_shipped_sweeps_against_the_scalar_models(name):
         m = data["measure"]
         x_off = dc_signal(light.minimum(), data)
         assert cols["fmi"][0] == pytest.approx(fmi(want), abs=1e-12)
-        # undefined (NaN) where the series' mean is within the threshold of the off level
-        lit = x_off > 0 and (want.mean() - x_off) / x_off < m["threshold"]
-        want_fdi = np.nan if lit else fdi(want, x_ref_off=x_off, threshold=m["threshold"])
+        # FDI's off-level rule (README, "Which X_ref,off"): X_ref,off is the light's own off
+        # level, so FDI is undefined (NaN) only for a steady light, whose one level that is
+        steady = light.maximum() == light.minimum()
+        want_fdi = np.nan if steady else fdi(want, x_ref_off=x_off, threshold=m["threshold"])
         assert cols["fdi"][0] == pytest.approx(want_fdi, abs=1e-12, nan_ok=True)
         refs = {
             "on_level": dc_signal(light.maximum(), data),
