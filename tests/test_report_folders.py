@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import base64
 import csv
+import html
 import itertools
 import json
 import re
@@ -248,6 +249,8 @@ def test_the_dataset_page_holds_every_index_row(dataset):
             v = want[c]
             if v is None:
                 assert cell[0] == "\u2013"
+            elif isinstance(v, bool):  # light_steady, x_ref_off_not_dark: as flags are shown
+                assert cell[0] == ("yes" if v else "no")
             elif isinstance(v, float):
                 assert _number(cell) == pytest.approx(v, rel=1e-12)
             else:
@@ -283,10 +286,14 @@ def test_the_dataset_maps_are_the_renders_metrics(dataset):
             config = i * len(AXES[keys[1]]) + j  # C order, the last key fastest
             run = json.loads((dataset / "renders" / f"{config:06d}" / "run.json").read_text())
             truth = next(t for t in run["ground_truth"]["rois"] if t["name"] == roi)
-            np.testing.assert_equal(v, truth[metric])
+            # a null of run.json (FDI of the off patch against itself) is a hatched NaN cell
+            np.testing.assert_equal(v, np.nan if truth[metric] is None else truth[metric])
     page = _parse(dataset / "report.html")
     maps = [s for s in page.images if s.startswith("data:image/png")]
-    assert len(maps) == 3 * 4  # every ROI, every metric
+    assert len(maps) == 3 * 4 - 1  # every ROI, every metric, but FDI of the off patch: null
+    text = html.unescape((dataset / "report.html").read_text(encoding="utf-8"))
+    note = next(r["fdi_note"] for r in rows if r["roi"] == "off")
+    assert f"fdi of off: null, as its fdi_note says: {note} in every configuration" in text
 
 
 def test_a_map_cell_is_the_mean_over_the_other_keys_and_nan_is_hatched():

@@ -90,8 +90,10 @@ def fdi(x: npt.ArrayLike, *, x_ref_off: npt.ArrayLike, threshold: float = 0.1) -
 
     This is the paper's equation for any reference. Whether ``x_ref_off`` is an off level for
     the series at all is not its business: the built-in ``fdi`` metric (which ``render``,
-    ``measure`` and the sweeps call) gives NaN where the series' mean is not distinguishable
-    from it (:func:`~flickervideo.metrics.reference_fit.is_off_level`), where this gives 0.
+    ``measure`` and the sweeps call) gives NaN where it is no off level: brighter than the
+    series with every light at its lowest level, or a level no frame leaves where nothing says
+    the lamp has a darker state (:func:`~flickervideo.metrics.reference_fit.off_level_cases`),
+    where this gives a number (often 0).
 
     Parameters
     ----------

@@ -160,8 +160,10 @@ def _maps(rec: dict[str, Any], axes: list[str], metrics: list[str], rows: list[A
         shown = []
         for m in metrics:
             grid = metric_grid(mine, m, values)
-            if not np.isfinite(grid).any():  # no value: FDI without an off reference
-                shown.append(notes([f"{m} of {roi}: not computed in any configuration"]))
+            if not np.isfinite(grid).any():  # no value: FDI without an off reference, or null
+                why = next((str(r[f"{m}_note"]) for r in mine if r.get(f"{m}_note")), None)
+                said_m = "not computed" if why is None else f"null, as its {m}_note says: {why}"
+                shown.append(notes([f"{m} of {roi}: {said_m} in every configuration"]))
                 continue
             image = map_figure(grid, values, metric=m, roi=roi, unit_range=m in _BUILTIN)
             shown.append(figure(fig.png(image), f"{m} of ROI {roi} over the swept keys"))
