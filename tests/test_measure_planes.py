@@ -387,9 +387,11 @@ def _lit(result):
 def _assert_background_not_dark(entry):
     """FDI of the lamp against the lit background: undefined, case (A), with its note."""
     assert entry["fdi"] is None
-    assert entry["fdi_note"].startswith(f"FDI undefined for {entry['name']!r}: X_ref,off (mean "
-                                        "of ROI 'background' over the measured frames) is no "
-                                        "off level there: it is more than the threshold")  # fmt: skip
+    want = (
+        f"FDI undefined for {entry['name']!r}: X_ref,off (mean of ROI 'background' over the "
+        "measured frames) is no off level there: it is more than the threshold"
+    )
+    assert entry["fdi_note"].startswith(want)
 
 
 def test_the_long_exposure_saturates_in_every_frame_and_alone_would_not_flicker(headlamp):

@@ -187,9 +187,10 @@ def test_builtin_fdi_is_nan_by_the_rule():
 def test_fdi_notes_say_the_case_and_the_fix():
     ref = "mean of each ROI over frames 0..29"
     a = fdi_undefined_note(["a", "b"], reference=ref, threshold=0.1, case="not_dark")
-    assert a.startswith(f"FDI undefined for 'a', 'b': X_ref,off ({ref}) is no off level there: "
-                        "it is more than the threshold (10 %) brighter than the series with "
-                        "every light at its lowest level (X_ref,off > (1 + 0.1) x x_dark")  # fmt: skip
+    assert a.startswith(f"FDI undefined for 'a', 'b': X_ref,off ({ref}) is no off level "
+                        "there: it is more than the threshold (10 %) brighter than the series "
+                        "with every light at its lowest level (X_ref,off > (1 + 0.1) x "
+                        "x_dark")  # fmt: skip
     assert "the off stretch or patch was not dark" in a
     b = fdi_undefined_note(["c"], reference=ref, threshold=0.1, case="steady")
     assert "no frame is distinguishable from it by FDI's Weber test" in b
@@ -394,8 +395,8 @@ def _frames(folder: Path, codes: list[int]) -> Path:
 
 def _measure(tmp_path: Path, frames: Path, rois: Path, *extra: str) -> dict:
     out = tmp_path / f"m_{frames.name}"
-    rc, printed, err = run_cli(["measure", str(frames), "--rois", str(rois), "-o", str(out),
-                                "-q", *extra])  # fmt: skip
+    rc, _, err = run_cli(["measure", str(frames), "--rois", str(rois), "-o", str(out), "-q",
+                          *extra])  # fmt: skip
     assert rc == 0, err
     (entry,) = _strict((out / "metrics.json").read_text(encoding="utf-8"))["rois"]
     return entry
@@ -409,8 +410,9 @@ def test_another_cameras_steady_patch_cannot_tell(tmp_path):
     assert got["fdi_note"].startswith("FDI undefined for 'lamp': X_ref,off (mean of each ROI "
                                       "over frames 0..3) is no off level there: no frame is "
                                       "distinguishable")  # fmt: skip
-    assert "this video cannot tell a lamp that never lit from a reference that is not dark" in (
-        got["fdi_note"]
+    assert (
+        "this video cannot tell a lamp that never lit from a reference that is not dark"
+        in (got["fdi_note"])
     )
 
 
@@ -563,7 +565,8 @@ def test_sweep_fdi_is_nan_only_for_a_steady_light(tmp_path):
     assert df.loc[(0.5, 0.5), "fdi"] == 1.0 and df.loc[(0.5, 0.5), "fdi_phase_avg"] == 1.0
     # contrast 0: a steady light at 0.25, its off level its only level: (B), at any duty
     for duty in (0.02, 0.5):
-        assert np.isnan(df.loc[(duty, 0.0), "fdi"]) and np.isnan(df.loc[(duty, 0.0), "fdi_phase_avg"])
+        flat = df.loc[(duty, 0.0)]
+        assert np.isnan(flat["fdi"]) and np.isnan(flat["fdi_phase_avg"])
     summary = (folder / "summary.md").read_text(encoding="utf-8")
     section = summary.split("## Metrics over all configurations\n")[1].split("\n## ")[0]
     assert ("FDI undefined for 2 of 4 configurations: X_ref,off (the light's off level) is no "

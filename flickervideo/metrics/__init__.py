@@ -14,9 +14,9 @@
 
 from . import builtin as _builtin  # noqa: F401 - registers the built-in metrics
 from .light_side import apparent_frequency, dominant_frequency, flicker_index, percent_flicker
+from .mmp_reference import mmp_reference_note, on_reference_far
 from .p2020 import fdi, fmi, mmp
 from .phase_average import PhaseAveraged, PhaseSignal, phase_averaged
-from .mmp_reference import mmp_reference_note, on_reference_far
 from .reference_fit import (
     OFF_LEVEL_CASES,
     OFF_REFERENCE_HOW,

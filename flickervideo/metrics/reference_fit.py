@@ -42,7 +42,6 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ParameterError
-
 from .mmp_reference import NAMED, mmp_reference_note, on_reference_far
 
 if TYPE_CHECKING:
@@ -347,22 +346,22 @@ def fit_notes(
     mmp: list[str | None] = [None] * n
     notes = []
     if off is not None:
-        cases = np.broadcast_to(
-            off_level_cases(arr, x_ref_off=off.values, threshold=threshold, not_dark=not_dark,
-                            steady=steady),  # fmt: skip
-            (n,),
+        found = off_level_cases(
+            arr, x_ref_off=off.values, threshold=threshold, not_dark=not_dark, steady=steady
         )
+        cases = np.broadcast_to(found, (n,))
         for code, case in enumerate(OFF_LEVEL_CASES, start=1):
             cols: list[int] = np.flatnonzero(cases == code).tolist()
+
+            def note(which: Sequence[int], case: str = case) -> str:
+                what = [names[j] for j in which]
+                return fdi_undefined_note(what, reference=off.source, threshold=threshold,
+                                          case=case)  # fmt: skip
+
             for j in cols:
-                fdi[j] = fdi_undefined_note(
-                    [names[j]], reference=off.source, threshold=threshold, case=case
-                )
+                fdi[j] = note([j])
             if cols:
-                notes.append(
-                    fdi_undefined_note([names[j] for j in cols], reference=off.source,
-                                       threshold=threshold, case=case)  # fmt: skip
-                )
+                notes.append(note(cols))
     notes += _mmp_notes(arr, names, mmp, on=on, delta=delta, kinds=kinds)
     return FitNotes(fdi, mmp, notes)
 

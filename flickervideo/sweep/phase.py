@@ -72,9 +72,9 @@ def phase_columns(
         )
         out["x_min_any_phase"][i], out["x_max_any_phase"][i] = pa.x_min, pa.x_max
         # FDI's rule (metrics.off_level_cases) over phase, as the built-in's on the frames
+        steady = light_steady(light.minimum(), light.maximum())
         case = off_level_cases_from(pa.x_mean, pa.x_max, x_ref_off=float(x_ref_off[i]),
-                                    threshold=m.threshold,
-                                    steady=light_steady(light.minimum(), light.maximum()))  # fmt: skip
+                                    threshold=m.threshold, steady=steady)  # fmt: skip
         out["fmi_phase_avg"][i], out["fdi_phase_avg"][i] = pa.fmi, np.nan if case else pa.fdi
         for k in m.references:
             pk = phase_averaged(light, exposure_ms=e_ms, x_ref_on=on[k], delta=m.delta, signal=sig)
