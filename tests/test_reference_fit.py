@@ -6,6 +6,9 @@ Where the numbers come from:
   with the light model; (B) no frame distinguishable from X_ref,off, the mean within the
   threshold of it, and the ROI's light steady (model) or unknown (no model); checked on series
   whose contrasts are exact binary fractions (0.625 over 0.5: 0.25);
+- x_dark under a gate (``render.dark``): ``p2020_validation``'s frame-synchronous blink opens
+  for the first 0.15 / 30 s = 5 ms of each global 11 ms exposure, so with its PWM held at its
+  minimum (0.25) the patch reads 5 x 0.25 = 1.25 au, while 11 ms x the blink's minimum is 0;
 - the README's own example scene (its ``## Scene files`` block, read from README.md): a 90 Hz,
   10 % lamp over an off level of 0.25 at 30 fps, 11 ms (f / fps = 3, so every frame holds the
   same light: 11 x 0.25 and one whole 1.111 ms pulse of 0.5, 3.306 au) with
@@ -52,6 +55,8 @@ import yaml
 from flickervideo.dataset import load_dataset
 from flickervideo.dataset.task import index_rows
 from flickervideo.errors import ParameterError
+from flickervideo.light import PWM, Constant
+from flickervideo.light.combine import Blink, Scaled, Schedule
 from flickervideo.measure import measure, open_measurement
 from flickervideo.metrics import (
     OFF_LEVEL_CASES,
@@ -71,6 +76,9 @@ from flickervideo.metrics import (
     references,
 )
 from flickervideo.render import render
+from flickervideo.render.dark import dark_signals, floor_light
+from flickervideo.render.plan import plan_render
+from flickervideo.render.truth import RoiTruth
 from flickervideo.scene import load_scene, scene_from_dict
 from flickervideo.sweep import run_sweep, sweep_from_dict
 from flickervideo.sweep.report import write_report
@@ -239,6 +247,34 @@ def test_on_reference_kinds_name_each_reference():
         on_reference_kinds(Reference(np.zeros(2), "frames", "s", "frames 3:9"))
         == ["frames 3:9"] * 2
     )
+
+
+def test_x_dark_keeps_a_gates_envelope():
+    pwm = PWM(frequency_hz=70, duty_cycle=0.1, edge="rc", hlc=0.001, offset=0.25, contrast=0.5)
+    assert floor_light(pwm) is None  # a constant at its minimum: exposure x minimum
+    gate = Blink(carrier=pwm, frequency_hz=30, duty_cycle=0.15)
+    assert gate.minimum() == 0.0
+    floored = floor_light(gate)
+    assert isinstance(floored, Blink) and floored.carrier == Constant(level=pwm.minimum())
+    held = floor_light(Schedule(lights=(Constant(level=0.25), gate), change_times_s=(0.0,)))
+    assert isinstance(held, Schedule) and held.lights[0] == Constant(level=0.25)
+    assert held.lights[1] == floored
+    assert floor_light(Scaled(light=gate, factor=2.0)) == Scaled(light=floored, factor=2.0)
+    # p2020_validation's 5 ms patch: the gate opens for the first 5 ms of every 11 ms global
+    # exposure, so its darkest frame is 5 ms x 0.25 = 1.25 au, not 11 ms x its minimum, 0
+    scene = scene_from_dict({
+        "name": "gated",
+        "camera": {"width": 16, "height": 8, "fps": 30, "frames": 4, "exposure_ms": 11,
+                   "line_time_us": 0},
+        "background": {"level": 0.0},
+        "lights": [{"name": "g", "rect": [0, 0, 8, 8], "source": gate.to_dict()},
+                   {"name": "p", "rect": [8, 0, 8, 8], "source": pwm.to_dict()}],
+    })  # fmt: skip
+    plan = plan_render(scene)
+    truth = RoiTruth.of(plan)
+    got = dict(zip(truth.names, dark_signals(plan, truth), strict=True))
+    assert got["g"] == pytest.approx(5 * 0.25, rel=1e-12)
+    assert got["p"] == pytest.approx(11 * 0.25, rel=1e-12)
 
 
 # -- the README's example scene -------------------------------------------------------------------
@@ -572,6 +608,12 @@ def test_sweep_fdi_is_nan_only_for_a_steady_light(tmp_path):
     assert ("FDI undefined for 2 of 4 configurations: X_ref,off (the light's off level) is no "
             "off level there: no frame is distinguishable") in section  # fmt: skip
     assert "these are steady lights" in section
+    # the sweep's page says it under the same table
+    rc, _, err = run_cli(["report", str(folder), "-q"])
+    assert rc == 0, err
+    page = html.unescape((folder / "report.html").read_text(encoding="utf-8"))
+    (line,) = [n for n in section.splitlines() if n.startswith("FDI undefined")]
+    assert line.rstrip(".") in page
 
 
 def test_mmp_note_cites_the_paper_only_for_a_reference_above_the_mean():

@@ -172,6 +172,8 @@ def test_the_dataset_page_loads_clean_links_its_renders_and_sorts(browser, folde
     assert len(set(links)) == 2
     fmi = sorted(r["fmi"] for r in rows)
     assert up == pytest.approx(fmi, rel=1e-12) and down == pytest.approx(fmi[::-1], rel=1e-12)
-    assert first == [["0", True, 3], ["1", False, 3], ["2", False, 3]]  # led shown: FMI, FDI, MMP
-    assert second == [["0", False, 3], ["1", False, 3], ["2", True, 3]]
+    # led shown: FMI, FDI, MMP; the off patch's FDI is null (its own off reference) in every
+    # configuration, so a note stands for its map
+    assert first == [["0", True, 3], ["1", False, 2], ["2", False, 3]]
+    assert second == [["0", False, 3], ["1", False, 2], ["2", True, 3]]
     _not_blank(png)

@@ -102,7 +102,8 @@ def is_not_dark(x_ref_off: npt.ArrayLike, *, x_dark: npt.ArrayLike, threshold: f
         X_ref,off, in the unit of ``x_dark``.
     x_dark : float or (...) array_like
         The ROI's exact signal with each source (the background included) at its minimum
-        level: exposure x the sum over sources of its mean weight in the ROI x its minimum.
+        level: exposure x the sum over sources of its mean weight in the ROI x its minimum (a
+        render's :func:`~flickervideo.render.dark.dark_signals`, which keeps a blink's envelope).
     threshold : float
         FDI's Weber threshold.
 

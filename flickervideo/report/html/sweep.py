@@ -16,6 +16,7 @@ from ...errors import FlickerVideoError
 from ...sweep.aggregate import REFERENCE_OUTPUTS, agreement, metric_columns, overall
 from ...sweep.figures import ORIENTATION, rho_text
 from ...sweep.spec import MetricEntry
+from ...sweep.undefined import fdi_undefined_line
 from .page import Page, facts, figure, notes, png_uri, table
 from .sources import read_json
 
@@ -44,10 +45,12 @@ def sweep_page(folder: Path, out: Path) -> str:
         outputs = metric_columns(plan, results)
         stats = overall(results, outputs)
         rows = [[k, lo, mean, hi] for k, (lo, mean, hi) in stats.items()]
+        undefined = fdi_undefined_line(plan, results)  # as summary.md says it, under the table
         page.add(
             "metrics",
             "Metrics over all configurations",
-            table(["output", "min", "mean", "max"], rows, table_id="metric-table"),
+            table(["output", "min", "mean", "max"], rows, table_id="metric-table")
+            + notes([undefined.strip()] if undefined else []),
         )
         from ...sweep.directions import output_directions
 
