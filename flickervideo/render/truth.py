@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..light.segments import fundamentals
-from ..metrics import apparent_frequency
+from ..metrics import apparent_frequency, light_steady
 from ..metrics.roi import ROI
 from .plan import RenderPlan
 
@@ -72,7 +72,8 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
     ``area``, ``light_long_run_mean`` (exposure x each source's long-run time average x its
     mean weight in the ROI: au, or the first exposure's electrons before its sensitivity; a
     schedule's time average is its last segment's, so this is not the mean of the video),
-    ``main_source`` (the light with most weight) and its
+    ``main_source`` (the light with most weight), ``light_steady`` (whether its maximum equals
+    its minimum: a constant lamp, with no darker state) and its
     ``main_source_share``, ``fundamental_hz`` and ``apparent_frequency_hz`` of the main source
     over the measured stretch, and ``frequency_note`` (None, or why there is no frequency).
     """
@@ -94,6 +95,9 @@ def roi_ground_truth(plan: RenderPlan) -> dict[str, Any]:
             "area": area,
             "light_long_run_mean": float(cam.exposure_ms * np.sum(share * means)),
             "main_source": plan.names[main],
+            "light_steady": bool(
+                light_steady(plan.sources[main].minimum(), plan.sources[main].maximum())
+            ),
             "main_source_share": float(share[main]),
             "fundamental_hz": f0,
             "apparent_frequency_hz": None
