@@ -32,14 +32,10 @@ Where the expected values come from:
     window lies inside a pulse at least 5 tau after its start (lamp above 99 %), the middle
     exposure overlaps the same pulse by at least 5 tau, so either exposure the merge uses holds
     thousands of DN: those frames *are* lit. Counted here, the upper bound is below half the
-    frames, so fewer than half are lit; "lit" is P2020's FDI criterion, (X - X_ref,off) /
-    X_ref,off >= 0.1 with X_ref,off the background ROI (the scene's measure defaults), counted
-    here on the measured series. FDI itself is undefined (null, with a note): the lamp's off
-    state is black (PWM offset 0), so the lit background is no off level for it (README, "Which
-    X_ref,off", case (A): X_ref,off above the ROI with every light at its lowest level);
+    frames, so FDI < 0.5 follows from the timing; "lit" is P2020's FDI criterion, (X - X_ref,off)
+    / X_ref,off >= 0.1 with X_ref,off the background ROI (the scene's measure defaults);
   * the split pixel (``lfm_split_pixel.yaml``): the small photodiode integrates the same 11 ms
-    at 1/256 sensitivity, so it holds 2 or 3 pulses in every frame: never dark (every frame
-    passes the FDI test against the background; FDI itself undefined, as above), and
+    at 1/256 sensitivity, so it holds 2 or 3 pulses in every frame: never dark (FDI = 1), and
     never saturated (at most 3 pulse lengths of drive-on time, 1/256 of the long exposure's
     electrons, are below its full well);
 - measuring the MP4 (H.264 8-bit codes of the tone-mapped merged image): the display mapping
@@ -384,16 +380,6 @@ def _lit(result):
     return {int(k) for k in np.flatnonzero((x - off) / off >= 0.1)}
 
 
-def _assert_background_not_dark(entry):
-    """FDI of the lamp against the lit background: undefined, case (A), with its note."""
-    assert entry["fdi"] is None
-    want = (
-        f"FDI undefined for {entry['name']!r}: X_ref,off (mean of ROI 'background' over the "
-        "measured frames) is no off level there: it is more than the threshold"
-    )
-    assert entry["fdi_note"].startswith(want)
-
-
 def test_the_long_exposure_saturates_in_every_frame_and_alone_would_not_flicker(headlamp):
     scene, out = headlamp
     # timing: every row's 11 ms window holds at least two pulse lengths of drive-on time
@@ -413,8 +399,7 @@ def test_the_long_exposure_saturates_in_every_frame_and_alone_would_not_flicker(
         assert e["raw_saturated_fraction"]["raw.e0"] == 1.0
         assert e["min"] == e["max"] == 4064.0  # every pixel at saturation in every frame
         assert e["fmi"] == 0.0
-        assert e["min"] >= 1.1 * e["x_ref_off"]  # and it stands out from the road
-        _assert_background_not_dark(e)
+        assert e["fdi"] == 1.0  # and it stands out from the road
 
 
 def test_the_merged_headlamp_is_dark_in_most_frames(headlamp):
@@ -426,7 +411,8 @@ def test_the_merged_headlamp_is_dark_in_most_frames(headlamp):
     lit = _lit(res)
     assert lower <= lit <= upper
     lamp = next(e for e in res.rois if e["name"] == "headlamp")
-    _assert_background_not_dark(lamp)
+    assert lamp["fdi"] == pytest.approx(len(lit) / 90)
+    assert lamp["fdi"] < 0.5
     assert 90 - len(lit) > 45  # most merged frames are dark
     # the merge took the lamp from the short exposures: the shortest never saturates
     assert lamp["raw_saturated_fraction"] == pytest.approx(
@@ -466,8 +452,7 @@ def test_the_display_video_shows_the_same_artefact(headlamp):
     lit = _lit(res)
     assert lower <= lit <= upper
     lamp = next(e for e in res.rois if e["name"] == "headlamp")
-    assert len(lit) < 45
-    _assert_background_not_dark(lamp)  # the verdict of the run.json beside the video
+    assert lamp["fdi"] < 0.5
     assert "raw_saturated" not in lamp  # a video carries no raw exposures
 
 
@@ -492,8 +477,8 @@ def test_the_split_pixel_sees_the_lamp_in_every_frame(split_pixel, tmp_path):
     got = {e["name"]: e for e in json.loads(buf.getvalue())["rois"]}
     for plane in ("R", "Cr", "Cb", "B"):
         e = got[f"headlamp/{plane}"]
-        assert e["min"] > 10 * e["x_ref_off"]  # no frame dark
-        _assert_background_not_dark(e)
+        assert e["fdi"] == 1.0  # no frame dark
+        assert e["min"] > 10 * e["x_ref_off"]
         assert e["raw_saturated_fraction"] == {"raw.e0": 1.0, "raw.e1": 0.0}
     metrics = json.loads((tmp_path / "m" / "metrics.json").read_text())
     assert metrics["channel"] == "hdr" and metrics["per_plane"] is True

@@ -111,10 +111,12 @@ def test_case_a_the_reference_is_brighter_than_the_dark_series():
     assert is_not_dark(1.25, x_dark=1.0, threshold=0.2499) is True
     np.testing.assert_array_equal(is_not_dark([1.0, 2.0, 1.0], x_dark=[1.0, 1.0, np.nan],
                                               threshold=0.1), [False, True, False])  # fmt: skip
-    # (A) holds whatever the frames: a series that reads 3.3 au against 3.3 au, or 4.0 au
-    x = np.array([[3.3, 4.0], [3.3, 4.0]])
+    # (A) needs the series' mean within the threshold above X_ref,off too: 3.3 au and 3.6 au
+    # against 3.3 au are (A) (3.6 / 3.3 - 1 = 0.09); 4.0 au is told from it (a lamp far above an
+    # ambient patch that is brighter than its black off state: the headlamp scenes)
+    x = np.array([[3.3, 3.6, 4.0], [3.3, 3.6, 4.0]])
     np.testing.assert_array_equal(off_level_cases(x, x_ref_off=3.3, threshold=0.1,
-                                                  not_dark=True), [1, 1])  # fmt: skip
+                                                  not_dark=True), [1, 1, 0])  # fmt: skip
 
 
 def test_case_b_needs_a_steady_light_or_nothing_known():
@@ -157,7 +159,9 @@ def test_off_level_cases_broadcast_with_unknown_entries_and_nan():
     got = off_level_cases(x, x_ref_off=np.array([[1.0], [1.0]]), threshold=0.1,
                           not_dark=not_dark, steady=steady)  # fmt: skip
     assert got.shape == (2, 4)
-    np.testing.assert_array_equal(got, [[2, 0, 3, 1], [0, 0, 0, 1]])
+    # the last column's second row reads 2.0 against 1.0: its mean is told from X_ref,off, so
+    # (A) does not hold there even where the model says the reference is not dark
+    np.testing.assert_array_equal(got, [[2, 0, 3, 1], [0, 0, 0, 0]])
     # NaN entries are unknown as None are
     np.testing.assert_array_equal(
         off_level_cases(x[:, 0, :2], x_ref_off=1.0, steady=[np.nan, 0.0]), [3, 0]
@@ -184,11 +188,12 @@ def test_builtin_fdi_is_nan_by_the_rule():
     ctx = MetricContext(x_ref_off=off, light_minimum=[0.25, 0.25, 0.0, 0.5],
                         light_maximum=[0.75, 0.75, 1.0, 0.5])  # fmt: skip
     np.testing.assert_array_equal(builtin(x, ctx)["fdi"], [0.0, 0.5, 0.0, np.nan])
-    # light_steady given wins over the extremes; (A) blanks a defined value too
+    # light_steady given wins over the extremes; (A) blanks the first (mean 1.025, within the
+    # threshold of its not-dark reference) but not the second (mean 1.15: told from it)
     ctx = MetricContext(x_ref_off=off, light_minimum=[0.0] * 4, light_maximum=[1.0] * 4,
                         light_steady=[False, False, True, False],
-                        x_ref_off_not_dark=[False, True, False, None])  # fmt: skip
-    np.testing.assert_array_equal(builtin(x, ctx)["fdi"], [0.0, np.nan, np.nan, 0.0])
+                        x_ref_off_not_dark=[True, True, False, None])  # fmt: skip
+    np.testing.assert_array_equal(builtin(x, ctx)["fdi"], [np.nan, 0.5, np.nan, 0.0])
     assert np.isnan(builtin(x, MetricContext())["fdi"]).all()  # no off reference
 
 
@@ -199,7 +204,7 @@ def test_fdi_notes_say_the_case_and_the_fix():
                         "there: it is more than the threshold (10 %) brighter than the series "
                         "with every light at its lowest level (X_ref,off > (1 + 0.1) x "
                         "x_dark")  # fmt: skip
-    assert "the off stretch or patch was not dark" in a
+    assert "the off stretch or patch was taken while the lamp was lit" in a
     b = fdi_undefined_note(["c"], reference=ref, threshold=0.1, case="steady")
     assert "no frame is distinguishable from it by FDI's Weber test" in b
     assert "the ROI's light is steady (its maximum equals its minimum" in b

@@ -14,8 +14,11 @@ light. It is not one for a series, and FDI is undefined there (NaN in arrays, ``
 JSON) with a note saying which case holds and how to give an off reference, where
 
 - (A) ``not_dark``: X_ref,off is brighter by more than the threshold than the series with every
-  source at its lowest level, x_ref_off > (1 + threshold) x x_dark: the off stretch or patch was
-  not dark. Only a light model knows x_dark (a render's ground truth); in a sweep X_ref,off is
+  source at its lowest level, x_ref_off > (1 + threshold) x x_dark, and the series' mean is not
+  distinguishable from it ((mean - x_ref_off) / x_ref_off < threshold): the off stretch or patch
+  was taken while the lamp was lit. A reference above black but far below the lamp (an ambient
+  patch beside a headlamp whose off state is black) is an off level: the lamp's frames are told
+  from it. Only a light model knows x_dark (a render's ground truth); in a sweep X_ref,off is
   the model's off level itself, so this never holds there;
 - (B) no frame is distinguishable from X_ref,off (FDI would read 0), the series' mean is within
   the threshold of it (|mean - x_ref_off| <= threshold x x_ref_off), and nothing says that the
@@ -156,11 +159,17 @@ def off_level_cases_from(
     top = np.asarray(maximum, dtype=np.float64)
     ref = np.maximum(np.asarray(x_ref_off, dtype=np.float64), 0.0)  # as FDI takes it
     with np.errstate(invalid="ignore", divide="ignore"):
-        seen = np.where(ref > 0, (top - ref) / np.where(ref > 0, ref, 1.0) >= threshold, top > 0)
+        safe = np.where(ref > 0, ref, 1.0)
+        seen = np.where(ref > 0, (top - ref) / safe >= threshold, top > 0)
+        mean_seen = np.where(ref > 0, (mu - ref) / safe >= threshold, mu > 0)
         near = np.abs(mu - ref) <= threshold * ref
     dark, still = _tristate(not_dark), _tristate(steady)
+    # (A) needs both: brighter than the ROI's darkest state, and as bright as the series on
+    # average (a reference above black but far below the lamp, as an ambient patch, is an off
+    # level: the lamp's frames are told from it)
+    a = (dark == 1.0) & ~mean_seen
     b = ~seen & near & (still != 0.0) & np.isfinite(top)
-    cases = np.where(dark == 1.0, 1, np.where(b, np.where(still == 1.0, 2, 3), 0))
+    cases = np.where(a, 1, np.where(b, np.where(still == 1.0, 2, 3), 0))
     return _out(np.asarray(cases, dtype=np.int8))
 
 
@@ -277,7 +286,8 @@ def fdi_undefined_note(
         why = (
             f"it is more than the threshold ({pct}) brighter than the series with every light "
             f"at its lowest level (X_ref,off > (1 + {threshold:g}) x x_dark, the ROI's exact "
-            "signal with each source at its minimum), so the off stretch or patch was not dark"
+            "signal with each source at its minimum) and the series' mean is within the "
+            "threshold above it, so the off stretch or patch was taken while the lamp was lit"
         )
     else:
         seen = (
