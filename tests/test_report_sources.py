@@ -130,6 +130,9 @@ def test_a_video_only_render_page_shows_what_measure_measures(videos, fmt):
     for e in metrics["rois"]:
         row = got[e["name"]]
         for col, key in ((5, "fmi"), (7, "fdi"), (9, "mmp")):
+            if e[key] is None:  # undefined (FDI of a steady patch): a dash, no value
+                assert row[col] == ("–", None), (e["name"], key, row[col])
+                continue
             assert float(row[col][1]) == e[key], (e["name"], key)  # to the last digit
         assert row[11][0] == ("yes" if e["saturated"] else "no")
     assert Path(metrics["input"]) == v["file"]
