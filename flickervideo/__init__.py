@@ -4,6 +4,7 @@ The package synthesizes what a rolling-shutter camera records of LED and AC ligh
 and measures the IEEE P2020 flicker metrics on it. Its folders are the pipeline's stages, in
 the order data flows through them:
 
+:mod:`~flickervideo.config` (the file machinery: YAML, value types, key paths, JSON Schemas),
 :mod:`~flickervideo.light` (light models with exact integrals), :mod:`~flickervideo.timing`
 (exposure windows) and :mod:`~flickervideo.geometry` (shapes), :mod:`~flickervideo.spectral`
 (spectra, filters, QE), :mod:`~flickervideo.optics` (coverage, blur, camera equation),

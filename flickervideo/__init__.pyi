@@ -1,5 +1,6 @@
 from . import (
     cli,
+    config,
     geometry,
     io,
     isp,
@@ -25,6 +26,7 @@ __all__ = [
     "SceneError",
     "__version__",
     "cli",
+    "config",
     "geometry",
     "io",
     "isp",

@@ -18,11 +18,14 @@ import pytest
 
 ROOT = Path(str(resources.files("flickervideo")))
 
-#: The stages in data-flow order; a module may import its own stage and earlier ones. The
-#: scene declaration composes the parameter objects of the physics stages, so it sits after
-#: them (and after io, which reads its images); measure reads frames, render orchestrates.
+#: The stages in data-flow order; a module may import its own stage and earlier ones. The file
+#: machinery (config: YAML, value types, key paths, schemas) knows no physics, so it sits just
+#: after the base modules. The scene declaration composes the parameter objects of the physics
+#: stages, so it sits after them (and after io, which reads its images); measure reads frames,
+#: render orchestrates.
 STAGES: list[tuple[str, ...]] = [
     ("_version", "errors", "_checks", "_csv", "_files", "_progress"),
+    ("config",),
     ("light",),
     ("timing", "geometry"),
     ("spectral",),

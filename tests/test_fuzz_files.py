@@ -37,12 +37,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
+from flickervideo.config.fields import Section
+from flickervideo.config.yaml import read_yaml
 from flickervideo.errors import FlickerVideoError
 from flickervideo.render import iter_frames, plan_render
 from flickervideo.scene import SceneFile, json_schema, load_scene
-from flickervideo.scene.fields import Section
 from flickervideo.scene.load import with_frames
-from flickervideo.scene.yaml_source import read_yaml
 from flickervideo.sweep.load import load_sweep, sweep_schema
 from flickervideo.sweep.spec import SweepFile
 

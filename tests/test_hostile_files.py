@@ -25,10 +25,10 @@ import pytest
 
 from flickervideo._checks import SHOW_LIMIT, show
 from flickervideo._files import MAX_TEXT_FILE_BYTES
+from flickervideo.config.fields import NAME_PATTERN, safe_name
+from flickervideo.config.yaml import MAX_DEPTH, MAX_NODES
 from flickervideo.errors import FlickerVideoError, InputError, SceneError
 from flickervideo.scene import json_schema, load_scene, scene_from_dict
-from flickervideo.scene.fields import NAME_PATTERN, safe_name
-from flickervideo.scene.yaml_source import MAX_DEPTH, MAX_NODES
 from flickervideo.sweep.load import is_sweep_file, load_sweep, sweep_from_dict, sweep_schema
 
 SCENE = """\

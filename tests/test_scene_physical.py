@@ -2,7 +2,7 @@
 
 Where the expected values come from:
 
-- keys, bounds and defaults: the declarations of ``flickervideo.scene.schema`` (``SENSOR``,
+- keys, bounds and defaults: the declarations of ``flickervideo.scene.spec`` (``SENSOR``,
   ``ADC``, ``OPTICS``, ``HDR``, ``HDR_EXPOSURE``, ``MERGE``, the photometric light keys) and their
   documentation strings, written out here as literal numbers (pixel pitch 3 um, RGGB, silicon QE,
   10 000 e- full well, 2 e- read noise, 10 e-/s dark current at 25 C doubling every 6.5 C, PRNU

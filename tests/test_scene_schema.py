@@ -31,12 +31,12 @@ import yaml
 from _cli import run_cli
 from pydantic import ValidationError
 
+from flickervideo.config.messages import validation_message
+from flickervideo.config.yaml import Where
 from flickervideo.errors import SceneError
 from flickervideo.light.registry import KINDS
 from flickervideo.scene import SceneFile, json_schema, scene_from_dict
-from flickervideo.scene.messages import validation_message
 from flickervideo.scene.sources import SOURCE_MODELS, source_keys
-from flickervideo.scene.yaml_source import Where
 
 SHIPPED = sorted(
     Path(str(p)) for p in (resources.files("flickervideo") / "scenes").iterdir()

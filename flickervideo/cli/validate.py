@@ -94,8 +94,8 @@ def _file_kind(path: str) -> str | None:
     """
     from pathlib import Path
 
+    from ..config.yaml import read_yaml
     from ..errors import FlickerVideoError
-    from ..scene.yaml_source import read_yaml
 
     try:
         data, _ = read_yaml(Path(path), what="sweep")

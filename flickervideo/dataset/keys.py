@@ -16,8 +16,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from .._checks import nearest
+from ..config.yaml import Key, format_path
 from ..errors import ParameterError
-from ..scene.yaml_source import Key, format_path
 from ..sweep.space import ANY_KIND
 
 __all__ = ["parse_key", "put_key", "resolve_key"]

@@ -13,7 +13,6 @@ sample's ends: :func:`~flickervideo.sweep.checks.probe_values`), before any rend
 from __future__ import annotations
 
 import copy
-import functools
 import os
 from importlib import resources
 from pathlib import Path
@@ -23,14 +22,15 @@ import numpy as np
 from pydantic import ValidationError
 
 from .._checks import show
+from ..config.fields import safe_name
+from ..config.messages import validation_message
+from ..config.schema import file_schema
+from ..config.yaml import Where, check_document, parse_path, read_yaml
 from ..errors import FlickerVideoError, SceneError
 from ..metrics import get_metric
 from ..scene import Scene, load_scene, scene_from_dict, with_frames
-from ..scene.fields import safe_name
-from ..scene.messages import validation_message
-from ..scene.schema import tidy_schema
 from ..scene.shipped import scene_path, shipped_scene
-from ..scene.yaml_source import Where, check_document, parse_path, read_yaml
+from ..scene.sources import SCHEMA_DEFS
 from ..sweep.checks import probe_values
 from ..sweep.load import absolute_metric
 from ..sweep.space import AxisError, Space, build_space
@@ -162,16 +162,12 @@ def _check_values(plan: DatasetPlan, where: Where) -> None:
                 raise where.error(list(at), f"{show(v)}: {said}") from None
 
 
-@functools.cache
-def _schema() -> dict[str, Any]:
-    return tidy_schema(
+def dataset_schema() -> dict[str, Any]:
+    """The dataset-file schema as a JSON Schema (draft 2020-12)."""
+    return file_schema(
         DatasetFile,
         title="flickervideo dataset",
         description="A dataset file: a scene, its formats, and a grid or sample of scene edits.",
         id_="https://flickervideo.example/dataset.schema.json",
+        shared=SCHEMA_DEFS,
     )
-
-
-def dataset_schema() -> dict[str, Any]:
-    """The dataset-file schema as a JSON Schema (draft 2020-12)."""
-    return copy.deepcopy(_schema())

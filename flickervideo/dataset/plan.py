@@ -24,9 +24,9 @@ from typing import Any
 import numpy as np
 
 from .._checks import show
+from ..config.yaml import Key
 from ..errors import FlickerVideoError, ParameterError
 from ..scene import Scene, scene_from_dict, with_frames
-from ..scene.yaml_source import Key
 from ..sweep.space import Space, build_space
 from .keys import put_key, resolve_key
 from .spec import DatasetFile

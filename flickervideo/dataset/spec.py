@@ -17,8 +17,7 @@ from typing import Annotated
 
 from pydantic import Field
 
-from ..io.formats import FORMATS
-from ..scene.fields import (
+from ..config.fields import (
     FilePath,
     Integer,
     Name,
@@ -27,6 +26,7 @@ from ..scene.fields import (
     field,
     one_of_shapes,
 )
+from ..io.formats import FORMATS
 from ..scene.spec import SceneFile
 from ..sweep.spec import AxisValues, SampleSpec, SpaceFile
 

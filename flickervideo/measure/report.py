@@ -61,7 +61,7 @@ def default_output(input_path: str | os.PathLike[str]) -> Path:
     ``_`` and its name without the extension (the module docstring); ``input`` when nothing
     is left of them.
     """
-    from ..scene.fields import safe_name  # pydantic's module: only when a name is made
+    from ..config.fields import safe_name  # pydantic's module: only when a name is made
 
     text = os.fspath(input_path)
     here = Path(os.path.abspath(text))  # lexical: "." and "x/.." name the folder they mean

@@ -4,7 +4,8 @@ Contract: a file in, a frozen :class:`Scene` out (light models, shapes, timing, 
 parameters, spectra); it knows nothing of rendering.
 
 - :mod:`~flickervideo.scene.spec`: the declaration (pydantic) of every key, its type, bounds,
-  default and documentation; :func:`json_schema` writes it as a JSON Schema;
+  default and documentation, in the value types of :mod:`~flickervideo.config.fields`;
+  :func:`json_schema` writes it as a JSON Schema;
 - :func:`load_scene`, :func:`scene_from_dict`, :func:`with_frames`: YAML (safely, with the line
   of every key) to a :class:`Scene`, errors as ``file:line: key.path: message``;
 - :mod:`~flickervideo.scene.build`: what the keys mean together, and the resolved file;
@@ -12,9 +13,15 @@ parameters, spectra); it knows nothing of rendering.
   shipped in the package, found by name.
 """
 
-from .load import DEFAULT_SCENE, default_scene_path, load_scene, scene_from_dict, with_frames
+from .load import (
+    DEFAULT_SCENE,
+    default_scene_path,
+    json_schema,
+    load_scene,
+    scene_from_dict,
+    with_frames,
+)
 from .model import ROI, Background, Camera, LightPatch, Scene, Sensor
-from .schema import json_schema
 from .shipped import ShippedScene, scene_path, shipped_scene, shipped_scenes
 from .spec import SceneFile
 

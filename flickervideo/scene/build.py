@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from .._files import MAX_IMAGE_FILE_BYTES, check_input_file
+from ..config.fields import Section
+from ..config.yaml import Key, Where, parse_path
 from ..errors import FlickerVideoError, InputError, ParameterError
 from ..geometry import shape_from_dict
 from ..light.base import Light
@@ -25,14 +27,12 @@ from ..light.constant import Constant
 from ..light.registry import from_dict
 from ..metrics.roi import ROI
 from .camera import build_camera, check_hdr_order
-from .fields import Section
 from .limits import check_limits
 from .model import Background, Camera, LightPatch, Scene
 from .physical import build_sensor, spectral_radiance
 from .rois import background_roi, inner_roi
 from .sources import SOURCE_MODELS
 from .spec import LightSpec, RoiSpec, SceneFile
-from .yaml_source import Key, Where, parse_path
 
 __all__ = ["build_scene"]
 

@@ -8,12 +8,12 @@ exposure and the readout fit a frame period.
 
 from __future__ import annotations
 
+from ..config.yaml import Key, Where, parse_path
 from ..errors import ParameterError
 from ..isp.merge import check_merge
 from ..sensor.hdr import exposure_offsets
 from .model import Camera
 from .spec import HDRSpec, SceneFile
-from .yaml_source import Key, Where, parse_path
 
 __all__ = ["build_camera", "check_hdr_order"]
 

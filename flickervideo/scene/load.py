@@ -1,7 +1,8 @@
 """Load a scene file into a :class:`~flickervideo.scene.model.Scene`.
 
 Exports :func:`load_scene`, :func:`scene_from_dict`, :func:`with_frames`,
-:func:`default_scene_path` and :data:`DEFAULT_SCENE`. Checks run in this order: YAML syntax (with
+:func:`default_scene_path`, :data:`DEFAULT_SCENE` and :func:`json_schema` (the scene file's
+JSON Schema). Checks run in this order: YAML syntax (with
 the line and column), the declaration (types, bounds, unknown keys with the nearest valid name:
 :mod:`~flickervideo.scene.spec`), then the meaning (:mod:`~flickervideo.scene.build`); every
 refusal is one line, ``chart.yaml:14: lights[2].source.duty_cycle: must be in (0, 1), got 1.2``.
@@ -16,16 +17,25 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from ..config.fields import safe_name
+from ..config.messages import validation_message
+from ..config.schema import file_schema
+from ..config.yaml import Where, check_document, read_yaml
 from ..errors import ParameterError, SceneError
 from .build import build_scene
-from .fields import safe_name
-from .messages import validation_message
 from .model import Scene
 from .shipped import SHIPPED, scene_path
+from .sources import SCHEMA_DEFS
 from .spec import SceneFile
-from .yaml_source import Where, check_document, read_yaml
 
-__all__ = ["DEFAULT_SCENE", "default_scene_path", "load_scene", "scene_from_dict", "with_frames"]
+__all__ = [
+    "DEFAULT_SCENE",
+    "default_scene_path",
+    "json_schema",
+    "load_scene",
+    "scene_from_dict",
+    "with_frames",
+]
 
 #: The scene rendered when none is named; it ships inside the package.
 DEFAULT_SCENE = "p2020_chart.yaml"
@@ -138,6 +148,17 @@ def with_frames(scene: Scene, frames: int) -> Scene:
     )
     notes = (*scene.notes, note) if note else scene.notes
     return dataclasses.replace(built, notes=notes)
+
+
+def json_schema() -> dict[str, Any]:
+    """The scene-file schema as a JSON Schema (draft 2020-12), for editors and checkers."""
+    return file_schema(
+        SceneFile,
+        title="flickervideo scene",
+        description="A scene file: camera, background, light patches and ROIs.",
+        id_="https://flickervideo.example/scene.schema.json",
+        shared=SCHEMA_DEFS,
+    )
 
 
 def _fit_measure(m: dict[str, Any], n: int) -> list[str]:

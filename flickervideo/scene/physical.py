@@ -9,13 +9,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ..config.yaml import Key, Where
 from ..errors import InputError, ParameterError
 from ..sensor.adc import ADC
 from ..sensor.cfa import CFA
 from ..sensor.pixel import PixelParams
 from .model import Sensor
 from .spec import SceneFile
-from .yaml_source import Key, Where
 
 __all__ = ["build_sensor", "spectral_radiance"]
 

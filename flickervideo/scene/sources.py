@@ -1,11 +1,12 @@
 """Light sources of a scene file, declared by the light models' own constructors.
 
 Exports :data:`Source` (the annotated union of every kind, told apart by ``kind``),
-:data:`SOURCE_MODELS` (one pydantic model per kind) and :func:`source_keys`. A source mapping
-takes the parameter names of its light model (``{kind: pwm, frequency_hz: 90, ...}``); the keys,
-their types and defaults are read off the model's dataclass fields, so the scene file cannot
-drift from :mod:`flickervideo.light`. The ranges are the light models' own checks, run when the
-scene is built (their errors name the parameter, so the loader finds its line).
+:data:`SOURCE_MODELS` (one pydantic model per kind), :data:`SCHEMA_DEFS` and
+:func:`source_keys`. A source mapping takes the parameter names of its light model
+(``{kind: pwm, frequency_hz: 90, ...}``); the keys, their types and defaults are read off the
+model's dataclass fields, so the scene file cannot drift from :mod:`flickervideo.light`. The
+ranges are the light models' own checks, run when the scene is built (their errors name the
+parameter, so the loader finds its line).
 """
 
 from __future__ import annotations
@@ -16,12 +17,12 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 from pydantic import BeforeValidator, ConfigDict, Field, create_model, model_validator
 
 from .._checks import nearest, show
+from ..config.fields import FilePath, Number, Section, Text, choice, describe, fail, given
 from ..light.ac import DIMMINGS, RECTIFICATIONS
 from ..light.pwm import EDGES
 from ..light.registry import KINDS
-from .fields import FilePath, Number, Section, Text, choice, describe, fail, given
 
-__all__ = ["SOURCE_MODELS", "Source", "SourceSection", "source_keys"]
+__all__ = ["SCHEMA_DEFS", "SOURCE_MODELS", "Source", "SourceSection", "source_keys"]
 
 _ENUMS = {
     ("pwm", "edge"): EDGES,
@@ -132,6 +133,12 @@ else:
 
 for _m in SOURCE_MODELS.values():
     _m.model_rebuild(_types_namespace={"Source": Source})
+
+
+#: The models a file's JSON Schema keeps under ``$defs`` rather than inline: the light sources,
+#: which nest (a sum holds sources), as ``$defs/source``
+#: (:func:`~flickervideo.config.schema.tidy_schema`).
+SCHEMA_DEFS = {"source": tuple(SOURCE_MODELS.values())}
 
 
 def source_keys(kind: str) -> tuple[str, ...]:

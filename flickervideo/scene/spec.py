@@ -2,7 +2,7 @@
 
 Exports :class:`SceneFile` and its sections. Every key of a scene file is a field here, with its
 type, bounds, default and documentation; pydantic validates a parsed YAML document against them
-and writes the JSON Schema from them (:func:`~flickervideo.scene.schema.json_schema`), and a
+and writes the JSON Schema from them (:func:`~flickervideo.scene.json_schema`), and a
 validated, resolved :class:`SceneFile` dumps back to the plain data that ``run.json`` records.
 The defaults of the physical pixel are read off :data:`~flickervideo.sensor.TYPICAL_PIXEL` and
 :data:`~flickervideo.sensor.DEFAULT_ADC`, and a light source's keys off the light models'
@@ -17,14 +17,7 @@ from typing import Annotated, Any
 
 from pydantic import ConfigDict, Field, model_validator
 
-from ..io.formats import EXR_COMPRESSIONS, FORMATS, X264_PRESETS
-from ..isp.display import TRANSFERS
-from ..isp.tonemap import TONEMAPS
-from ..sensor.adc import DEFAULT_ADC
-from ..sensor.cfa import CHANNEL_KINDS
-from ..sensor.hdr import HDR_TIMINGS
-from ..sensor.pixel import TYPICAL_PIXEL
-from .fields import (
+from ..config.fields import (
     CurveSpec,
     FilePath,
     Flag,
@@ -42,6 +35,13 @@ from .fields import (
     exactly_one,
     field,
 )
+from ..io.formats import EXR_COMPRESSIONS, FORMATS, X264_PRESETS
+from ..isp.display import TRANSFERS
+from ..isp.tonemap import TONEMAPS
+from ..sensor.adc import DEFAULT_ADC
+from ..sensor.cfa import CHANNEL_KINDS
+from ..sensor.hdr import HDR_TIMINGS
+from ..sensor.pixel import TYPICAL_PIXEL
 from .sources import Source
 
 __all__ = [
@@ -347,7 +347,7 @@ class HDRSpec(Section):
     merge: MergeSpec = field("how the exposures are merged", MergeSpec)
 
 
-#: A YAML null is a section with every default (:class:`~flickervideo.scene.fields.Section`);
+#: A YAML null is a section with every default (:class:`~flickervideo.config.fields.Section`);
 #: for the optional ``sensor`` too, so ``sensor:`` alone is a sensor with every default, while
 #: ``hdr:`` alone is no HDR.
 

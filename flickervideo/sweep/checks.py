@@ -18,11 +18,11 @@ import numpy.typing as npt
 from pydantic import ValidationError
 
 from .._checks import show
+from ..config.messages import validation_message
+from ..config.yaml import Where
 from ..errors import FlickerVideoError, ParameterError
 from ..light.batch import BatchRefused
 from ..light.registry import from_dict
-from ..scene.messages import validation_message
-from ..scene.yaml_source import Where
 from .space import AxisError, Space, set_path
 from .spec import SweepFile
 

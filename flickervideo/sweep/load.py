@@ -9,8 +9,6 @@ metrics' (names and plug-ins that cannot be imported).
 
 from __future__ import annotations
 
-import copy
-import functools
 import os
 from collections.abc import Sequence
 from importlib import resources
@@ -19,12 +17,13 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from ..config.fields import safe_name
+from ..config.messages import validation_message
+from ..config.schema import file_schema
+from ..config.yaml import Where, check_document, parse_path, read_yaml
 from ..errors import FlickerVideoError, InputError, ParameterError, SceneError
 from ..light.tabulated import read_samples
-from ..scene.fields import safe_name
-from ..scene.messages import validation_message
-from ..scene.schema import tidy_schema
-from ..scene.yaml_source import Where, check_document, parse_path, read_yaml
+from ..scene.sources import SCHEMA_DEFS
 from .engine import SweepPlan, plan_sweep
 from .space import AxisError
 from .spec import MetricEntry, SweepFile, metric_spec
@@ -169,16 +168,12 @@ def _inline_csv(spec: Any, base: Path) -> Any:
     return out
 
 
-@functools.cache
-def _schema() -> dict[str, Any]:
-    return tidy_schema(
+def sweep_schema() -> dict[str, Any]:
+    """The sweep-file schema as a JSON Schema (draft 2020-12)."""
+    return file_schema(
         SweepFile,
         title="flickervideo sweep",
         description="A sweep file: a light, a camera, a pixel, the configurations and metrics.",
         id_="https://flickervideo.example/sweep.schema.json",
+        shared=SCHEMA_DEFS,
     )
-
-
-def sweep_schema() -> dict[str, Any]:
-    """The sweep-file schema as a JSON Schema (draft 2020-12)."""
-    return copy.deepcopy(_schema())

@@ -29,8 +29,8 @@ import numpy as np
 import numpy.typing as npt
 
 from .._checks import nearest
+from ..config.yaml import Key, format_path, parse_path
 from ..errors import ParameterError
-from ..scene.yaml_source import Key, format_path, parse_path
 from .spec import AxisSpec, RangeSpec, SampleSpec, SweepFile
 
 __all__ = [

@@ -16,9 +16,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Self
 
 from pydantic import ConfigDict, Field, model_validator
 
-from ..metrics.references import MMP_REFERENCES
-from ..metrics.registry import HIGHER_IS
-from ..scene.fields import (
+from ..config.fields import (
     FilePath,
     Flag,
     Integer,
@@ -34,6 +32,8 @@ from ..scene.fields import (
     field,
     one_of_shapes,
 )
+from ..metrics.references import MMP_REFERENCES
+from ..metrics.registry import HIGHER_IS
 from ..scene.sources import Source
 from ..sensor.hdr import HDR_TIMINGS
 

@@ -1,11 +1,11 @@
-"""The value types of a scene file, as pydantic annotated types with the project's messages.
+"""The value types of every file (scene, sweep, dataset), as pydantic types with one vocabulary.
 
-Exports :class:`Section` (the base of every scene-file section: a mapping whose unknown keys
+Exports :class:`Section` (the base of every section of a file: a mapping whose unknown keys
 are refused with the nearest valid name) and the value types :data:`Number`, :data:`Integer`,
 :data:`Text`, :data:`Flag`, :func:`choice`, :data:`NumberOrAuto`, :data:`CurveSpec`,
 :data:`Point` and :func:`field`. A value that does not fit raises a pydantic error whose message
 is the final one (``must be a number, got a string '30'``); bounds are pydantic's own
-constraints, so the JSON Schema carries them, and :mod:`~flickervideo.scene.messages` words
+constraints, so the JSON Schema carries them, and :mod:`~flickervideo.config.messages` words
 them.
 """
 
@@ -31,7 +31,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from .._checks import integer_digits, nearest, show
-from .yaml_source import BAD_CHARACTERS
+from .yaml import BAD_CHARACTERS
 
 __all__ = [
     "LABEL_LENGTH",
@@ -105,7 +105,7 @@ def one_of_shapes(shapes: dict[str, Any], pick: Callable[[Any], str | None], mes
 
     Only the picked member reports errors, so a message names what is wrong with the value as
     it was meant, not with every member. The tags, ``<name>``, are left out of key paths by
-    :func:`~flickervideo.scene.messages.validation_message`.
+    :func:`~flickervideo.config.messages.validation_message`.
     """
     members = tuple(Annotated[t, Tag(f"<{name}>")] for name, t in shapes.items())
 
@@ -199,7 +199,7 @@ class _TextSchema:
     """Writes into the JSON Schema that a string holds no control character (:data:`TEXT_PATTERN`).
 
     The loader refuses such characters in every string of a document, keys too
-    (:func:`~flickervideo.scene.yaml_source.check_document`).
+    (:func:`~flickervideo.config.yaml.check_document`).
     """
 
     def __get_pydantic_json_schema__(self, core: Any, handler: GetJsonSchemaHandler) -> Any:
@@ -409,7 +409,7 @@ def field(doc: str, default: Any = ..., **bounds: Any) -> Any:
 
 
 class Section(BaseModel):
-    """A section of a scene file: a closed mapping, frozen once validated.
+    """A section of a file: a closed mapping, frozen once validated.
 
     A YAML null is the empty section (every default). An unknown key is refused naming the
     nearest valid one; :attr:`kind_label` words the refusal (``unknown key`` or, for a light

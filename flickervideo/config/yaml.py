@@ -1,6 +1,8 @@
-"""Scene files read as YAML, with the line of every key kept for messages.
+"""Files read as YAML (scenes, sweeps, datasets), with the line of every key kept for messages.
 
-Exports :func:`read_yaml` and :class:`Where`. PyYAML's safe loader builds the document; a
+Exports :func:`read_yaml`, :class:`Where` and :func:`check_document`, and the reader's limits
+(:data:`MAX_DEPTH`, :data:`MAX_NODES`, :data:`MAX_ALIAS_NODES`, :data:`BAD_CHARACTERS`).
+PyYAML's safe loader builds the document; a
 subclass records the line (1-based, as editors show it) of every mapping, key and sequence, and
 refuses duplicate keys and keys that are not names. :class:`Where` turns a key path of the
 document (``("lights", 2, "source", "duty_cycle")``) into ``file:line: lights[2].source.duty_cycle``

@@ -1,10 +1,11 @@
-"""Validation errors of a scene file as one line: ``file:line: key.path: what is wrong``.
+"""Validation errors of a file (scene, sweep, dataset) as one line: ``file:line: key.path: what``.
 
 Exports :func:`validation_message`. Pydantic reports where a value failed as a location tuple;
-this walks the parsed document along it (dropping the tags pydantic adds for the kind of a light
-source) to find the key path and its line, and words the error in the project's style: bounds as
-``must be > 0, got -1`` with the value as the file wrote it, missing keys as ``is required``,
-and the final messages of :mod:`~flickervideo.scene.fields` as they are.
+this walks the parsed document along it (dropping the tags pydantic adds for the member of a
+union, such as the kind of a light source) to find the key path and its line, and words the
+error in the project's style: bounds as ``must be > 0, got -1`` with the value as the file wrote
+it, missing keys as ``is required``, and the final messages of
+:mod:`~flickervideo.config.fields` as they are.
 """
 
 from __future__ import annotations
@@ -14,9 +15,8 @@ from typing import Any
 from pydantic import ValidationError
 
 from .._checks import show
-from ..light.registry import KINDS
 from .fields import describe
-from .yaml_source import Key, Where
+from .yaml import Key, Where
 
 __all__ = ["validation_message"]
 
@@ -29,11 +29,15 @@ _BOUNDS = {
 
 
 def _key_path(where: Where, loc: tuple[Any, ...]) -> tuple[list[Key], str | None]:
-    """The document's key path of a pydantic location, and the light kind it passes through."""
+    """The document's key path of a pydantic location, and the kind it passes through.
+
+    A union told apart by a ``kind`` key (the light sources) puts the kind into the location:
+    an item that is the mapping's own ``kind`` and not one of its keys is that tag.
+    """
     node, parts, kind = where.root, [], None
     for item in loc:
-        if isinstance(node, dict) and item not in node and node.get("kind") == item in KINDS:
-            kind = item  # the tag of a light source's union: not a key of the file
+        if isinstance(node, dict) and item not in node and node.get("kind") == item:
+            kind = item  # the tag of a union by kind: not a key of the file
             continue
         if isinstance(item, str) and item.startswith("<") and item.endswith(">"):
             continue  # the tag of a fields.one_of_shapes union: not a key either
