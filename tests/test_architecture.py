@@ -237,3 +237,69 @@ def test_every_public_module_has_all():
         if "__all__" not in names and not lazy and not name.endswith("__main__"):
             missing.append(name)
     assert not missing, missing
+
+
+#: The functions of the key-path dialect, under every name they have had: only
+#: ``config/keys.py`` may define them (a second key-path parser is a copy that will drift).
+KEY_PATH_FUNCTIONS = {
+    "format_key",
+    "format_path",
+    "parse_key",
+    "parse_path",
+    "put_key",
+    "resolve_key",
+    "resolve_path",
+    "set_key",
+    "set_path",
+}
+_SPLITS = {"split", "rsplit", "partition", "rpartition"}
+
+
+def _key_path_copies(sources: dict[str, str]) -> list[str]:
+    """Where a module other than ``flickervideo.config.keys`` parses or prints key paths itself.
+
+    Two signs, read with :mod:`ast`: it defines a function of :data:`KEY_PATH_FUNCTIONS`, or it
+    splits text at ``"."`` or ``"["`` (``str.split``, ``rsplit``, ``partition``, ``rpartition``).
+    """
+    found = []
+    for name, text in sources.items():
+        if name == "flickervideo.config.keys":
+            continue
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                if node.name in KEY_PATH_FUNCTIONS:
+                    found.append(f"{name}:{node.lineno}: defines {node.name}")
+            elif (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Attribute)
+                and node.func.attr in _SPLITS
+                and node.args
+                and isinstance(node.args[0], ast.Constant)
+                and node.args[0].value in (".", "[")
+            ):
+                found.append(f"{name}:{node.lineno}: splits at {node.args[0].value!r}")
+    return sorted(found)
+
+
+def test_one_key_path_parser():
+    """Key paths are parsed and printed by config/keys.py alone (one dialect for every file)."""
+    sources = {n: p.read_text(encoding="utf-8") for n, p in MODULES.items()}
+    assert _key_path_copies(sources) == []
+
+
+def test_the_key_path_check_finds_a_copy():
+    """The check itself can fail: a copy of the old dotted-path parser put into a module."""
+    copy = (
+        "def parse_path(param):\n"
+        "    out = []\n"
+        "    for name in param.split('.'):\n"
+        "        head, *indices = name.split('[')\n"
+        "        out.append(head)\n"
+        "    return out\n"
+    )
+    sources = {"flickervideo.scene.yaml_source": copy, "flickervideo.config.keys": copy}
+    assert _key_path_copies(sources) == [
+        "flickervideo.scene.yaml_source:1: defines parse_path",
+        "flickervideo.scene.yaml_source:3: splits at '.'",
+        "flickervideo.scene.yaml_source:4: splits at '['",
+    ]

@@ -30,8 +30,8 @@ from flickervideo.dataset import (
     MARKER,
     config_seed,
     dataset_from_dict,
+    find_scene_key,
     load_dataset,
-    resolve_key,
     run_dataset,
 )
 from flickervideo.errors import ParameterError
@@ -224,6 +224,11 @@ def test_a_killed_dataset_resumes_to_the_same_folder(on_cluster, tmp_path):
             "no item named 'lde'; did you mean 'led'?",
         ),
         ({"axes": {"camera.exposure": [1]}}, "camera.exposure", "did you mean 'exposure_ms'?"),
+        (  # an item by name in a list of names: the reason, no crash
+            {"axes": {"output.formats[name=exr]": [1]}},
+            "output.formats",
+            "output.formats has no item named 'exr' (it has no named items)",
+        ),
         ({"axes": {"camera.exposure_ms": [1, -2]}}, "camera", "-2.0: camera.exposure_ms: must be"),
         ({"axes": {"lights[0].source.duty_cycle": [0.5, 1.5]}}, "lights", "1.5: lights[0].source"),
         ({"axes": {"camera.exposure_ms": ["long"]}}, "camera", "camera.exposure_ms takes numbers"),
@@ -244,14 +249,14 @@ def test_a_bad_dataset_file_is_one_line_with_exit_2(tmp_path, edit, key, said):
 def test_a_light_is_chosen_by_name(tmp_path):
     write(tmp_path)
     plan = dataset_from_dict(DATASET, base=tmp_path)
-    parts, value = resolve_key("lights[name=on].source.level", plan.resolved)
+    parts, value = find_scene_key("lights[name=on].source.level", plan.resolved)
     assert (parts, value) == (["lights", 2, "source", "level"], 0.75)
     assert plan.keys[0] == ["lights", 0, "source", "frequency_hz"]
     scene = plan.config_scene(N - 1)  # the last of each axis
     assert scene.light("led").source.frequency_hz == 301
     assert scene.camera.exposure_ms == 11 and scene.seed == config_seed(3, N - 1)
     with pytest.raises(ParameterError, match=r"has no item named 'of'; did you mean 'off'\?"):
-        resolve_key("lights[name=of].rect", plan.resolved)
+        find_scene_key("lights[name=of].rect", plan.resolved)
 
 
 def test_a_swept_seed_is_used_as_given_and_keys_the_scene_leaves_out_can_be_swept(tmp_path):

@@ -25,6 +25,7 @@ import pytest
 import yaml
 from _reference_waveforms import quad_integral, reference
 
+from flickervideo.config.keys import set_key
 from flickervideo.errors import FlickerVideoError, ParameterError, SceneError
 from flickervideo.isp.merge import alpha
 from flickervideo.light.registry import from_dict
@@ -39,7 +40,6 @@ from flickervideo.sweep import (
     sweep_from_dict,
     sweep_schema,
 )
-from flickervideo.sweep.space import set_path
 from flickervideo.timing import ExposureTiming
 
 PWM = {
@@ -74,7 +74,7 @@ def config(plan: Any, cid: int) -> dict[str, Any]:
     """The plain data of configuration ``cid``: the file's with its swept values put in."""
     data = copy.deepcopy(plan.data)
     for path, v in plan.space.values(cid, cid + 1).items():
-        set_path(data, path, v[0].item() if v.dtype != object else v[0])
+        set_key(data, path, v[0].item() if v.dtype != object else v[0])
     return data
 
 
@@ -519,6 +519,16 @@ camera: {fps: 30, frames: 10, exposure_ms: 5}
             r"did you mean 'frequency_hz'\?",
         ),
         ("axes:\n  camera.frames: [10, 20]\n", r"bad.yaml:5: axes.camera.frames: cannot be swept"),
+        (  # a path on through a number, or through a section left null: the reason, no crash
+            "axes:\n  light.frequency_hz.x: [1, 2]\n",
+            r"bad.yaml:5: axes.light.frequency_hz.x: names no parameter: light.frequency_hz has "
+            r"no 'x' \(it has no keys\)$",
+        ),
+        (
+            "axes:\n  pixel.hdr.gap_us: [1, 2]\n",
+            r"bad.yaml:5: axes.pixel.hdr.gap_us: names no parameter: pixel.hdr has no 'gap_us' "
+            r"\(it has no keys\)$",
+        ),
         (
             "axes:\n  light.duty_cycle: [0.5, 1.5]\n",
             r"bad.yaml:5: axes.light.duty_cycle: duty_cycle must be in \(0, 1\), got 1.5 "
@@ -604,6 +614,8 @@ camera: {fps: 30, frames: 10, exposure_ms: 5}
     ids=[
         "unknown-param",
         "fixed",
+        "through-a-number",
+        "through-null",
         "bad-value",
         "bad-camera-value",
         "short-linspace",

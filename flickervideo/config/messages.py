@@ -16,7 +16,8 @@ from pydantic import ValidationError
 
 from .._checks import show
 from .fields import describe
-from .yaml import Key, Where
+from .keys import Key
+from .yaml import Where
 
 __all__ = ["validation_message"]
 

@@ -6,7 +6,7 @@ PyYAML's safe loader builds the document; a
 subclass records the line (1-based, as editors show it) of every mapping, key and sequence, and
 refuses duplicate keys and keys that are not names. :class:`Where` turns a key path of the
 document (``("lights", 2, "source", "duty_cycle")``) into ``file:line: lights[2].source.duty_cycle``
-for error messages.
+for error messages, the path printed in the one dialect of :mod:`~flickervideo.config.keys`.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import yaml
 from .._checks import show
 from .._files import MAX_TEXT_FILE_BYTES, read_text, show_path
 from ..errors import SceneError
+from .keys import Key, Named, find_named, format_key
 
 __all__ = [
     "BAD_CHARACTERS",
@@ -30,12 +31,8 @@ __all__ = [
     "MAX_NODES",
     "Where",
     "check_document",
-    "format_path",
-    "parse_path",
     "read_yaml",
 ]
-
-Key = str | int
 
 
 #: The characters no string of a document may hold, as a regular-expression class: control
@@ -178,36 +175,6 @@ _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _co
 _LineLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 
 
-_PLAIN_KEY = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,79}")
-
-
-def format_path(parts: Iterable[Key]) -> str:
-    """``("lights", 2, "source")`` as ``lights[2].source``.
-
-    A key that is not a plain name (one with spaces, control characters, 80 characters or more)
-    is shown quoted and cut, ``camera['a b']``, so that the path stays short and on one line.
-    """
-    out = ""
-    for p in parts:
-        if isinstance(p, int) and not isinstance(p, bool):
-            out += f"[{p}]"
-        elif _PLAIN_KEY.fullmatch(str(p)):
-            out += f".{p}" if out else str(p)
-        else:
-            out += f"[{show(p)}]"
-    return out
-
-
-def parse_path(param: str) -> list[Key]:
-    """``"lights[1].duty_cycle"`` as ``["lights", 1, "duty_cycle"]``."""
-    out: list[Key] = []
-    for name in param.split("."):
-        head, *indices = name.split("[")
-        out.append(head)
-        out.extend(int(i.rstrip("]")) for i in indices)
-    return out
-
-
 class Where:
     """Where the values of a document sit: its file and the line of each key.
 
@@ -242,10 +209,13 @@ class Where:
             return None
         return entry.get("" if key is None else str(key), entry.get(""))
 
-    def walk(self, parts: Iterable[Key]) -> tuple[Any, int | None]:
+    def walk(self, parts: Iterable[Key | Named]) -> tuple[Any, int | None]:
         """The value at a key path (``None`` where it stops) and the line of its deepest key."""
         node, line = self.root, self._line_of(self.root)
         for key in parts:
+            if isinstance(key, Named):  # an item by its name: its index (-1: none, stop here)
+                index = find_named(node, key)
+                key = -1 if index is None else index
             if isinstance(node, dict) and key in node:
                 line = self._line_of(node, key) or line
                 node = node[key]
@@ -259,7 +229,11 @@ class Where:
         return node, line
 
     def error(
-        self, parts: Iterable[Key], message: str, *, line: Iterable[Key] | None = None
+        self,
+        parts: Iterable[Key | Named],
+        message: str,
+        *,
+        line: Iterable[Key | Named] | None = None,
     ) -> SceneError:
         """``file:line: path: message`` for the key path ``parts``.
 
@@ -271,7 +245,7 @@ class Where:
         where = self.file or self.what
         if found is not None:
             where += f":{found}"
-        path = format_path(parts)
+        path = format_key(parts)
         return SceneError(
             f"{where}: {path}: {message}" if path else f"{where}: {message}",
             param=path or None,

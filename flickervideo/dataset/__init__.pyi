@@ -1,4 +1,4 @@
-from .keys import parse_key, put_key, resolve_key
+from .keys import find_scene_key
 from .load import SHIPPED, dataset_from_dict, dataset_schema, load_dataset, shipped_dataset
 from .plan import DatasetPlan, config_seed
 from .run import MARKER, OUTPUT, DatasetResult, run_dataset
@@ -15,11 +15,9 @@ __all__ = [
     "config_seed",
     "dataset_from_dict",
     "dataset_schema",
+    "find_scene_key",
     "load_dataset",
-    "parse_key",
-    "put_key",
     "render_chunk",
-    "resolve_key",
     "run_dataset",
     "shipped_dataset",
 ]

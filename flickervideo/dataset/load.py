@@ -23,9 +23,10 @@ from pydantic import ValidationError
 
 from .._checks import show
 from ..config.fields import safe_name
+from ..config.keys import parse_key, set_key
 from ..config.messages import validation_message
 from ..config.schema import file_schema
-from ..config.yaml import Where, check_document, parse_path, read_yaml
+from ..config.yaml import Where, check_document, read_yaml
 from ..errors import FlickerVideoError, SceneError
 from ..metrics import get_metric
 from ..scene import Scene, load_scene, scene_from_dict, with_frames
@@ -34,7 +35,7 @@ from ..scene.sources import SCHEMA_DEFS
 from ..sweep.checks import probe_values
 from ..sweep.load import absolute_metric
 from ..sweep.space import AxisError, Space, build_space
-from .keys import put_key, resolve_key
+from .keys import find_scene_key
 from .plan import DatasetPlan, plain
 from .spec import DatasetFile
 
@@ -98,7 +99,7 @@ def _plan(data: Any, where: Where, *, default_name: str, base: Path) -> DatasetP
         metrics.append(m)
     resolved = scene.resolved
     try:
-        space = build_space(spec.axes, spec.sample, resolved, resolve=resolve_key)
+        space = build_space(spec.axes, spec.sample, resolved, resolve=find_scene_key)
     except AxisError as exc:
         raise where.error(list(exc.where), exc.detail) from None
     formats = tuple(spec.formats or scene.output.formats)
@@ -126,7 +127,7 @@ def _scene(given: Any, where: Where, base: Path) -> tuple[dict[str, Any], Path, 
         except SceneError as exc:
             if exc.param is None:
                 raise where.error(["scene"], exc.detail or str(exc)) from None
-            raise where.error(["scene", *parse_path(exc.param)], exc.detail or "") from None
+            raise where.error(["scene", *parse_key(exc.param)], exc.detail or "") from None
     p = base / given
     if not p.exists():  # not beside the dataset file: a shipped scene's name, or not found
         try:
@@ -150,7 +151,7 @@ def _check_values(plan: DatasetPlan, where: Where) -> None:
             values = np.asarray(space.ranges[j][:2], dtype=np.float64)
         for v in probe_values(values):
             data = copy.deepcopy(plan.scene)
-            put_key(data, plan.resolved, plan.keys[j], plain(v))
+            set_key(data, plan.keys[j], plain(v), defaults=plan.resolved)
             try:
                 plan.build(data)
             except FlickerVideoError as exc:

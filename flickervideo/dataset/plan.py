@@ -2,7 +2,7 @@
 
 Exports :class:`DatasetPlan`, :func:`config_seed` and :func:`plan_payload` /
 :func:`plan_of_payload` (what a worker receives). Configuration ``i`` is the scene's own data
-with each swept key set to the configuration's value (:func:`~flickervideo.dataset.keys.put_key`),
+with each swept key set to the configuration's value (:func:`~flickervideo.config.keys.set_key`),
 then validated and built like the file; with ``frames`` the render is shortened or lengthened
 as ``render --frames`` does (:func:`~flickervideo.scene.with_frames`).
 
@@ -24,11 +24,11 @@ from typing import Any
 import numpy as np
 
 from .._checks import show
-from ..config.yaml import Key
+from ..config.keys import Key, set_key
 from ..errors import FlickerVideoError, ParameterError
 from ..scene import Scene, scene_from_dict, with_frames
 from ..sweep.space import Space, build_space
-from .keys import put_key, resolve_key
+from .keys import find_scene_key
 from .spec import DatasetFile
 
 __all__ = ["DatasetPlan", "config_seed", "plan_of_payload", "plan_payload"]
@@ -83,7 +83,7 @@ class DatasetPlan:
     @functools.cached_property
     def keys(self) -> tuple[list[Key], ...]:
         """The key path of each axis in the scene's data (name selectors made indices)."""
-        return tuple(resolve_key(p, self.resolved)[0] for p in self.space.paths)
+        return tuple(find_scene_key(p, self.resolved)[0] for p in self.space.paths)
 
     def fingerprint(self) -> str:
         """A digest of what the renders depend on (the dataset file and the scene's data)."""
@@ -94,7 +94,7 @@ class DatasetPlan:
         """The scene's data with the swept keys set to ``values`` (by path)."""
         data = copy.deepcopy(self.scene)
         for path, parts in zip(self.space.paths, self.keys, strict=True):
-            put_key(data, self.resolved, parts, plain(values[path]))
+            set_key(data, parts, plain(values[path]), defaults=self.resolved)
         return data
 
     def build(self, data: dict[str, Any]) -> Scene:
@@ -150,7 +150,7 @@ def plan_of_payload(payload: str) -> DatasetPlan:
     if dataset.frames is not None:
         scene = with_frames(scene, dataset.frames)
     resolved = scene.resolved
-    space = build_space(dataset.axes, dataset.sample, resolved, resolve=resolve_key)
+    space = build_space(dataset.axes, dataset.sample, resolved, resolve=find_scene_key)
     return DatasetPlan(
         dataset=dataset,
         scene=d["scene"],

@@ -19,7 +19,8 @@ from typing import Any
 
 from .._files import MAX_IMAGE_FILE_BYTES, check_input_file
 from ..config.fields import Section
-from ..config.yaml import Key, Where, parse_path
+from ..config.keys import Key, parse_key
+from ..config.yaml import Where
 from ..errors import FlickerVideoError, InputError, ParameterError
 from ..geometry import shape_from_dict
 from ..light.base import Light
@@ -44,7 +45,7 @@ def _blame(where: Where, parts: list[Key], exc: FlickerVideoError) -> Exception:
     """``exc`` of the object at ``parts``, placed at its parameter's key when it names one."""
     if exc.param is None:
         return where.error(parts, str(exc))
-    return where.error(parts + parse_path(exc.param), exc.detail)
+    return where.error([*parts, *parse_key(exc.param)], exc.detail)
 
 
 def _given(section: Section, key: str) -> bool:

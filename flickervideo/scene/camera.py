@@ -8,7 +8,8 @@ exposure and the readout fit a frame period.
 
 from __future__ import annotations
 
-from ..config.yaml import Key, Where, parse_path
+from ..config.keys import Key, parse_key
+from ..config.yaml import Where
 from ..errors import ParameterError
 from ..isp.merge import check_merge
 from ..sensor.hdr import exposure_offsets
@@ -54,7 +55,7 @@ def build_camera(spec: SceneFile, where: Where) -> Camera:
     except ParameterError as exc:
         if hdr is None:
             raise where.error(["camera", "exposure_ms"], exc.detail) from None
-        i = parse_path(exc.param or "exposures_s[0]")[1]
+        i = parse_key(exc.param or "exposures_s[0]")[1]
         raise where.error(["hdr", "exposures", i], exc.detail, line=["hdr", "exposures"]) from None
     try:
         timing.check_readout(cam.height)

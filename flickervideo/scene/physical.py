@@ -9,7 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..config.yaml import Key, Where
+from ..config.keys import Key
+from ..config.yaml import Where
 from ..errors import InputError, ParameterError
 from ..sensor.adc import ADC
 from ..sensor.cfa import CFA

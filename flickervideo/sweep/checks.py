@@ -18,12 +18,13 @@ import numpy.typing as npt
 from pydantic import ValidationError
 
 from .._checks import show
+from ..config.keys import set_key
 from ..config.messages import validation_message
 from ..config.yaml import Where
 from ..errors import FlickerVideoError, ParameterError
 from ..light.batch import BatchRefused
 from ..light.registry import from_dict
-from .space import AxisError, Space, set_path
+from .space import AxisError, Space
 from .spec import SweepFile
 
 __all__ = ["check_values", "probe_values"]
@@ -67,7 +68,7 @@ def _check_light(
 ) -> None:  # fmt: skip
     if batch and values.dtype != object:
         wrapper = {"light": copy.deepcopy(light)}
-        set_path(wrapper, path, values)
+        set_key(wrapper, path, values)
         try:
             from_dict(wrapper["light"])
             return
@@ -77,7 +78,7 @@ def _check_light(
             raise AxisError(where, str(exc)) from None
     for v in probe_values(values):
         wrapper = {"light": copy.deepcopy(light)}
-        set_path(wrapper, path, v)
+        set_key(wrapper, path, v)
         try:
             from_dict(wrapper["light"])
         except FlickerVideoError as exc:
@@ -89,7 +90,7 @@ def _check_file(
 ) -> None:
     for v in probe_values(values):
         trial = copy.deepcopy(data)
-        set_path(trial, path, v)
+        set_key(trial, path, v)
         try:
             SweepFile.model_validate(trial)
         except ValidationError as exc:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..config.keys import set_key
 from ..errors import ParameterError
 from ..light.base import Light
 from ..light.batch import BatchRefused
@@ -38,7 +39,7 @@ from .checks import check_values
 from .looped import looped_light
 from .phase import phase_columns
 from .pixel import Batch, hdr_offsets, reference_signal, saturation_level, series
-from .space import Space, set_path, space_of
+from .space import Space, space_of
 from .spec import SweepFile, metric_spec
 
 __all__ = ["BATCH", "ChunkResult", "SweepPlan", "evaluate_chunk", "plan_sweep"]
@@ -136,7 +137,7 @@ def _light(plan: SweepPlan, values: dict[str, Any], b: int, first: int) -> Light
         return from_dict(light)
     wrapper = {"light": light}
     for path, v in swept.items():
-        set_path(wrapper, path, np.asarray(v).reshape(-1, 1, 1, 1) if v.dtype != object else v[0])
+        set_key(wrapper, path, np.asarray(v).reshape(-1, 1, 1, 1) if v.dtype != object else v[0])
     try:
         return from_dict(wrapper["light"])
     except BatchRefused:  # a kind that takes single numbers: one object per configuration
@@ -149,7 +150,7 @@ def _batch(plan: SweepPlan, values: dict[str, Any], ids: npt.NDArray[np.int64]) 
     data = copy.deepcopy({"camera": plan.data["camera"], "pixel": plan.data["pixel"]})
     for path, v in values.items():
         if not path.startswith("light."):
-            set_path(data, path, v if v.dtype != object else v[0])
+            set_key(data, path, v if v.dtype != object else v[0])
     cam, pix = data["camera"], data["pixel"]
     hdr = pix["hdr"]
     if hdr is None:

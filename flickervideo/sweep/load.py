@@ -18,9 +18,10 @@ from typing import Any
 from pydantic import ValidationError
 
 from ..config.fields import safe_name
+from ..config.keys import parse_key
 from ..config.messages import validation_message
 from ..config.schema import file_schema
-from ..config.yaml import Where, check_document, parse_path, read_yaml
+from ..config.yaml import Where, check_document, read_yaml
 from ..errors import FlickerVideoError, InputError, ParameterError, SceneError
 from ..light.tabulated import read_samples
 from ..scene.sources import SCHEMA_DEFS
@@ -101,9 +102,8 @@ def _plan(
         try:
             inlined = _inline_csv(light, Path(base or "."))
         except (ParameterError, InputError) as exc:
-            raise where.error(
-                ["light", *parse_path(exc.param or "")], exc.detail or str(exc)
-            ) from None
+            at = ["light", *(parse_key(exc.param) if exc.param else [])]
+            raise where.error(at, exc.detail or str(exc)) from None
         sweep = SweepFile.model_validate(sweep.model_dump() | {"light": inlined})
     try:
         return plan_sweep(sweep)
@@ -112,7 +112,7 @@ def _plan(
     except ParameterError as exc:
         if exc.param is None:
             raise where.error([], str(exc)) from None
-        raise where.error(parse_path(exc.param), exc.detail) from None
+        raise where.error(parse_key(exc.param), exc.detail) from None
 
 
 def is_sweep_file(path: str | os.PathLike[str]) -> bool:

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..config.keys import set_key
 from ..light.base import Light
 from ..light.registry import from_dict
-from .space import set_path
 
 __all__ = ["LoopedLights", "looped_light"]
 
@@ -65,6 +65,6 @@ def looped_light(base: dict[str, Any], swept: dict[str, npt.NDArray[Any]], b: in
         wrapper = {"light": copy.deepcopy(base)}
         for path, values in swept.items():
             v = values[i]
-            set_path(wrapper, path, v if isinstance(v, str) else float(v))
+            set_key(wrapper, path, v if isinstance(v, str) else float(v))
         lights.append(from_dict(wrapper["light"]))
     return LoopedLights(lights)

@@ -8,12 +8,13 @@ a generator per block of 65536 ids (``default_rng([seed, block])``), Sobol point
 scrambled Sobol sequence fast-forwarded to the chunk's first id, Latin-hypercube points from one
 ``scipy.stats.qmc.LatinHypercube`` draw of all n points (computed once per process).
 
-Paths name a parameter of the sweep file: ``light.frequency_hz``, ``light.lights[1].duty_cycle``
-(a part of a sum), ``camera.exposure_ms``, ``pixel.hdr.exposures[1].exposure_ms``, ...; an axis
-of strings (``light.edge: [step, rc]``) is a categorical axis. :func:`build_space` makes a space
-from the declarations alone (``axes`` or ``sample``, the plain data they sweep and how a path
-is found in it), so other files that sweep other data (a dataset's scene keys) number their
-configurations the same way.
+Paths name a parameter of the sweep file, in the key-path dialect of
+:mod:`~flickervideo.config.keys`: ``light.frequency_hz``, ``light.lights[1].duty_cycle`` (a part
+of a sum), ``camera.exposure_ms``, ``pixel.hdr.exposures[1].exposure_ms``, ...
+(:func:`find_parameter`); an axis of strings (``light.edge: [step, rc]``) is a categorical axis.
+:func:`build_space` makes a space from the declarations alone (``axes`` or ``sample``, the plain
+data they sweep and how a path is found in it), so other files that sweep other data (a
+dataset's scene keys) number their configurations the same way.
 """
 
 from __future__ import annotations
@@ -28,8 +29,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .._checks import nearest
-from ..config.yaml import Key, format_path, parse_path
+from ..config.keys import Key, format_key, parse_key, resolve_key
 from ..errors import ParameterError
 from .spec import AxisSpec, RangeSpec, SampleSpec, SweepFile
 
@@ -39,8 +39,7 @@ __all__ = [
     "Resolver",
     "Space",
     "build_space",
-    "resolve_path",
-    "set_path",
+    "find_parameter",
     "space_of",
 ]
 
@@ -56,12 +55,16 @@ class AxisError(ParameterError):
     """An axis or a range that cannot be swept; ``where`` is its key path in the file."""
 
     def __init__(self, where: tuple[str, ...], detail: str) -> None:
-        super().__init__(f"{'.'.join(where)}: {detail}", detail=detail)
+        super().__init__(f"{format_key(where)}: {detail}", detail=detail)
         self.where = where
 
 
-def resolve_path(path: str, data: Mapping[str, Any]) -> tuple[list[Key], Any]:
-    """The key path of ``path`` in the sweep's plain data, and the value there.
+def find_parameter(path: str, data: Mapping[str, Any]) -> tuple[list[Key], Any]:
+    """The keys of the parameter ``path`` in the sweep's plain data, and the value there.
+
+    The sweep's own rules on top of :func:`~flickervideo.config.keys.resolve_key`: a path starts
+    with ``light``, ``camera`` or ``pixel``, and names one number or name that does not set an
+    array's shape or name a model (not ``camera.frames``, ``pixel.hdr``, a ``kind``, ...).
 
     Raises
     ------
@@ -70,37 +73,17 @@ def resolve_path(path: str, data: Mapping[str, Any]) -> tuple[list[Key], Any]:
         cannot be swept.
     """
     try:
-        parts = parse_path(path)
-    except (ValueError, IndexError):
+        parts = parse_key(path)
+    except ParameterError:
         raise ParameterError("is not a parameter path such as light.duty_cycle") from None
-    if not parts or parts[0] not in _ROOTS:
+    if parts[0] not in _ROOTS:
         raise ParameterError(
             f"a swept parameter starts with {', '.join(_ROOTS)} (e.g. light.frequency_hz)"
         )
-    node: Any = data
-    for i, key in enumerate(parts):
-        here = format_path(parts[:i]) or "the sweep"
-        if isinstance(node, dict) and isinstance(key, str) and key in node:
-            node = node[key]
-        elif isinstance(node, list) and isinstance(key, int) and 0 <= key < len(node):
-            node = node[key]
-        else:
-            keys = ", ".join(map(str, node)) if isinstance(node, dict) else f"{len(node)} items"
-            hint = nearest(str(key), node) if isinstance(node, dict) else None
-            more = f"; did you mean {hint!r}?" if hint else ""
-            raise ParameterError(f"names no parameter: {here} has no {key!r}{more} (it has {keys})")
-    if path in _FIXED or parts[-1] == "kind" or isinstance(node, dict | list):
+    keys, node = resolve_key(parts, data, what="parameter", root="the sweep")
+    if path in _FIXED or keys[-1] == "kind" or isinstance(node, dict | list):
         raise ParameterError("cannot be swept (it is not a single number or name)")
-    return parts, node
-
-
-def set_path(data: dict[str, Any], path: str, value: Any) -> None:
-    """Put ``value`` at the dotted ``path`` of plain data (a path :func:`resolve_path` passed)."""
-    node: Any = data
-    parts = parse_path(path)
-    for key in parts[:-1]:
-        node = node[key]
-    node[parts[-1]] = value
+    return keys, node
 
 
 def _axis_values(path: str, axis: Any) -> npt.NDArray[Any]:
@@ -224,7 +207,7 @@ def build_space(
     sample: SampleSpec | None,
     data: Mapping[str, Any],
     *,
-    resolve: Resolver = resolve_path,
+    resolve: Resolver = find_parameter,
 ) -> Space:
     """The configuration space of validated ``axes`` (a grid) or ``sample`` over ``data``.
 
@@ -238,7 +221,7 @@ def build_space(
         The plain data the paths name values of.
     resolve : callable
         ``resolve(path, data)``: the key path and the current value (:data:`ANY_KIND`: not
-        checked against the axis' kind); default the sweep file's :func:`resolve_path`.
+        checked against the axis' kind); default the sweep file's :func:`find_parameter`.
 
     Raises
     ------
