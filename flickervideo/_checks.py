@@ -1,16 +1,24 @@
-"""Parameter checks shared by every model, with one message style.
+"""Parameter checks shared by every model, and the one wording of each rule.
 
-``check_*`` functions return the value converted to ``float`` (or the validated name) and raise
-:class:`~flickervideo.errors.ParameterError` with a message that names the parameter, the value
-and what is allowed, and with the parameter's name as its ``param``. :func:`validate_choice` is
-the single registry check for choices by name (edge shapes, rectification, dimming modes, MMP
-references, ...) and :func:`one_of` its message, for checks that accept more than names.
+The rules :func:`check_finite`, :func:`check_positive`, :func:`check_non_negative` and
+:func:`check_interval` take a scalar or an array. A number (a numpy scalar or a 0-d array too)
+is returned as a ``float``; an array of one or more dimensions, a list or a tuple (a batch of
+models) as a new float64 array, every element checked. A refusal is a
+:class:`~flickervideo.errors.ParameterError` that names the parameter, the value and what is
+allowed, with the parameter's name as its ``param``; for an array it adds the first offending
+element's index, ``duty_cycle must be in (0, 1), got 1.2 at index 3`` (an index tuple for an
+array of more than one dimension, no index for an array of one element).
+:func:`refuse_elements` raises such a message for a rule that involves several parameters.
+:func:`validate_choice` is the single registry check for choices by name (edge shapes,
+rectification, dimming modes, MMP references, ...) and :func:`one_of` its message, for checks
+that accept more than names.
 
-The ``check_*_array`` functions apply the same rules to every element of an array parameter (a
-batch of models) and return a float64 array; their messages add the first offending element's
-index, ``duty_cycle must be in (0, 1), got 1.2 at index 3`` (an index tuple for an array of more
-than one dimension, no index for an array of one element). :func:`refuse_elements` raises such a
-message for a rule that involves several parameters.
+The words of each rule are written here once: :data:`MUST_BE_A_NUMBER`, :data:`MUST_BE_FINITE`,
+:func:`must_be` (``must be > 0``), :func:`must_be_in` (``must be in (0, 1]``) and
+:func:`is_not_one_of` (``'x' is invalid, it must be one of ('a', 'b')``). Every message
+that states a rule uses them: these checks, the value types of a file
+(:mod:`flickervideo.config.fields`) and pydantic's bounds as
+:mod:`flickervideo.config.messages` words them, so a bound reads the same wherever it is met.
 
 Messages quote values with :func:`show`, which cuts them to :data:`SHOW_LIMIT` characters
 (looking at no more of a container than it shows). Files a user names are read by
@@ -22,7 +30,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Callable, Iterable
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -30,17 +38,18 @@ import numpy.typing as npt
 from .errors import ParameterError
 
 __all__ = [
+    "MUST_BE_A_NUMBER",
+    "MUST_BE_FINITE",
     "SHOW_LIMIT",
     "at_index",
     "check_finite",
-    "check_finite_array",
     "check_interval",
-    "check_interval_array",
     "check_non_negative",
-    "check_non_negative_array",
     "check_positive",
-    "check_positive_array",
     "integer_digits",
+    "is_not_one_of",
+    "must_be",
+    "must_be_in",
     "nearest",
     "one_of",
     "refuse_elements",
@@ -50,6 +59,35 @@ __all__ = [
 
 #: The most characters of a value a message quotes (:func:`show`).
 SHOW_LIMIT = 80
+
+#: The words of the rule "a number" (not a string, a boolean, ...).
+MUST_BE_A_NUMBER = "must be a number"
+#: The words of the rule "a finite number" (not NaN, inf, or an integer beyond float64).
+MUST_BE_FINITE = "must be a finite number"
+
+
+def must_be(op: str, limit: float) -> str:
+    """``must be > 0``: the words of a one-sided bound; ``op`` is ``>``, ``>=``, ``<`` or ``<=``."""
+    return f"must be {op} {limit:g}"
+
+
+def must_be_in(
+    low: float, high: float, *, closed_low: bool = False, closed_high: bool = False
+) -> str:
+    """``must be in (0, 1]``: the words of a two-sided bound, a bracket for a closed end."""
+    left = "[" if closed_low else "("
+    right = "]" if closed_high else ")"
+    return f"must be in {left}{low:g}, {high:g}{right}"
+
+
+def is_not_one_of(value: Any, choices: Iterable[Any], *, more: str = "") -> str:
+    """``'square' is invalid, it must be one of ('step', 'rc')``: the words of a choice by name.
+
+    ``more`` follows, after a space (``"or a gamma > 0"``, ``"(did you mean 'rc'?)"``).
+    """
+    listed = ", ".join(repr(c) for c in choices)
+    tail = f" {more}" if more else ""
+    return f"{show(value)} is invalid, it must be one of ({listed}){tail}"
 
 
 def show(value: Any, *, limit: int = SHOW_LIMIT) -> str:
@@ -115,40 +153,92 @@ def _container_upto(value: Any, budget: int) -> str:
 
 def _as_float(name: str, value: Any) -> float:
     if isinstance(value, bool):
-        raise ParameterError.of(name, f"must be a number, got {show(value)}")
+        raise ParameterError.of(name, f"{MUST_BE_A_NUMBER}, got {show(value)}")
     try:
         out = float(value)
     except (TypeError, ValueError):
-        raise ParameterError.of(name, f"must be a number, got {show(value)}") from None
+        raise ParameterError.of(name, f"{MUST_BE_A_NUMBER}, got {show(value)}") from None
     except OverflowError:  # an integer beyond float64's range
-        raise ParameterError.of(name, f"must be a finite number, got {show(value)}") from None
+        raise ParameterError.of(name, f"{MUST_BE_FINITE}, got {show(value)}") from None
     return out
 
 
-def check_finite(name: str, value: Any) -> float:
-    """Return ``value`` as a float; refuse NaN, inf and non-numbers."""
-    out = _as_float(name, value)
-    if not math.isfinite(out):
-        raise ParameterError.of(name, f"must be a finite number, got {show(value)}")
-    return out
+def _is_array(value: Any) -> bool:
+    """An array of one or more dimensions, a list or a tuple: checked element by element.
+
+    Numbers, numpy scalars and 0-d arrays are single values, as a light's batch tells them
+    (:func:`~flickervideo.light.batch.is_batch`).
+    """
+    if isinstance(value, (list, tuple)):
+        return True
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__array__"):
+        return False
+    return bool(np.ndim(value) > 0)
 
 
-def check_positive(name: str, value: Any) -> float:
-    """Return ``value`` as a float; it must be finite and > 0."""
-    out = check_finite(name, value)
-    if out <= 0:
-        raise ParameterError.of(name, f"must be > 0, got {show(value)}")
-    return out
+def _rule(name: str, value: Any, ok: Callable[[Any], Any] | None, words: str) -> Any:
+    """``value`` as a float (a scalar) or a float64 array, finite and where ``ok`` holds."""
+    if _is_array(value):
+        out, raw = _as_float_array(name, value)
+        refuse_elements(name, ~np.isfinite(out), raw, MUST_BE_FINITE)
+        if ok is not None:
+            refuse_elements(name, ~ok(out), raw, words)
+        return out
+    x = _as_float(name, value)
+    if not math.isfinite(x):
+        raise ParameterError.of(name, f"{MUST_BE_FINITE}, got {show(value)}")
+    if ok is not None and not ok(x):
+        raise ParameterError.of(name, f"{words}, got {show(value)}")
+    return x
 
 
-def check_non_negative(name: str, value: Any) -> float:
-    """Return ``value`` as a float; it must be finite and >= 0."""
-    out = check_finite(name, value)
-    if out < 0:
-        raise ParameterError.of(name, f"must be >= 0, got {show(value)}")
-    return out
+@overload
+def check_finite(name: str, value: float) -> float: ...
+@overload
+def check_finite(name: str, value: object) -> Any: ...
+def check_finite(name: str, value: Any) -> Any:
+    """``value`` as a float, or a float64 array (see the module docstring); finite."""
+    return _rule(name, value, None, MUST_BE_FINITE)
 
 
+@overload
+def check_positive(name: str, value: float) -> float: ...
+@overload
+def check_positive(name: str, value: object) -> Any: ...
+def check_positive(name: str, value: Any) -> Any:
+    """``value`` as a float, or a float64 array; finite and > 0."""
+    return _rule(name, value, lambda x: x > 0, must_be(">", 0))
+
+
+@overload
+def check_non_negative(name: str, value: float) -> float: ...
+@overload
+def check_non_negative(name: str, value: object) -> Any: ...
+def check_non_negative(name: str, value: Any) -> Any:
+    """``value`` as a float, or a float64 array; finite and >= 0."""
+    return _rule(name, value, lambda x: x >= 0, must_be(">=", 0))
+
+
+@overload
+def check_interval(
+    name: str,
+    value: float,
+    low: float,
+    high: float,
+    *,
+    closed_low: bool = ...,
+    closed_high: bool = ...,
+) -> float: ...
+@overload
+def check_interval(
+    name: str,
+    value: object,
+    low: float,
+    high: float,
+    *,
+    closed_low: bool = ...,
+    closed_high: bool = ...,
+) -> Any: ...
 def check_interval(
     name: str,
     value: Any,
@@ -157,24 +247,22 @@ def check_interval(
     *,
     closed_low: bool = False,
     closed_high: bool = False,
-) -> float:
-    """Return ``value`` as a float; it must lie in the interval from ``low`` to ``high``.
+) -> Any:
+    """``value`` as a float, or a float64 array; finite and between ``low`` and ``high``.
 
-    The message spells the interval with brackets, e.g. ``duty_cycle must be in (0, 1), got 1.2``.
+    The ends are open unless ``closed_low`` or ``closed_high``. The message spells the
+    interval with brackets, e.g. ``duty_cycle must be in (0, 1), got 1.2`` (for an array:
+    ``... got 1.2 at index 3``).
     """
-    out = check_finite(name, value)
-    ok_low = out >= low if closed_low else out > low
-    ok_high = out <= high if closed_high else out < high
-    if not (ok_low and ok_high):
-        left = "[" if closed_low else "("
-        right = "]" if closed_high else ")"
-        raise ParameterError.of(
-            name, f"must be in {left}{_fmt(low)}, {_fmt(high)}{right}, got {show(value)}"
-        )
-    return out
+
+    def inside(x: Any) -> Any:
+        return (x >= low if closed_low else x > low) & (x <= high if closed_high else x < high)
+
+    words = must_be_in(low, high, closed_low=closed_low, closed_high=closed_high)
+    return _rule(name, value, inside, words)
 
 
-# -- the same rules, element by element, for array parameters ----------------------------------
+# -- messages about elements of array parameters -------------------------------------------------
 def at_index(shape: tuple[int, ...], flat: int) -> str:
     """`` at index i`` (or `` at index (i, j)``) of element ``flat`` of an array of ``shape``.
 
@@ -226,7 +314,7 @@ def _as_float_array(name: str, value: Any) -> tuple[npt.NDArray[np.float64], npt
         raw = np.asarray(value)
     except (TypeError, ValueError):  # ragged nested lists
         raise ParameterError.of(
-            name, f"must be a number or an array of numbers, got {show(value)}"
+            name, f"{MUST_BE_A_NUMBER} or an array of numbers, got {show(value)}"
         ) from None
     if raw.dtype.kind in "iuf" and not (isinstance(value, (list, tuple)) and _has_bool(value)):
         return raw.astype(np.float64), raw
@@ -238,13 +326,13 @@ def _as_float_array(name: str, value: Any) -> tuple[npt.NDArray[np.float64], npt
         v = flat[i]
         at = at_index(raw.shape, i)
         if raw.dtype.kind in "bc" or isinstance(v, (bool, np.bool_, complex, np.complexfloating)):
-            raise ParameterError.of(name, f"must be a number, got {show(v)}{at}")
+            raise ParameterError.of(name, f"{MUST_BE_A_NUMBER}, got {show(v)}{at}")
         try:
             out.flat[i] = float(v)
         except (TypeError, ValueError):
-            raise ParameterError.of(name, f"must be a number, got {show(v)}{at}") from None
+            raise ParameterError.of(name, f"{MUST_BE_A_NUMBER}, got {show(v)}{at}") from None
         except OverflowError:  # an integer beyond float64's range
-            raise ParameterError.of(name, f"must be a finite number, got {show(v)}{at}") from None
+            raise ParameterError.of(name, f"{MUST_BE_FINITE}, got {show(v)}{at}") from None
     return out, raw
 
 
@@ -254,55 +342,6 @@ def _has_bool(values: list[Any] | tuple[Any, ...]) -> bool:
         isinstance(v, (bool, np.bool_)) or (isinstance(v, (list, tuple)) and _has_bool(v))
         for v in values
     )
-
-
-def _check_array(
-    name: str, value: Any, bad: Callable[[npt.NDArray[np.float64]], Any], detail: str
-) -> npt.NDArray[np.float64]:
-    out, raw = _as_float_array(name, value)
-    refuse_elements(name, ~np.isfinite(out), raw, "must be a finite number")
-    refuse_elements(name, bad(out), raw, detail)
-    return out
-
-
-def check_finite_array(name: str, value: Any) -> npt.NDArray[np.float64]:
-    """Return ``value`` as a new float64 array (any shape); refuse NaN, inf and non-numbers."""
-    return _check_array(name, value, lambda x: np.zeros(x.shape, bool), "")
-
-
-def check_positive_array(name: str, value: Any) -> npt.NDArray[np.float64]:
-    """Return ``value`` as a new float64 array; every element finite and > 0."""
-    return _check_array(name, value, lambda x: x <= 0, "must be > 0")
-
-
-def check_non_negative_array(name: str, value: Any) -> npt.NDArray[np.float64]:
-    """Return ``value`` as a new float64 array; every element finite and >= 0."""
-    return _check_array(name, value, lambda x: x < 0, "must be >= 0")
-
-
-def check_interval_array(
-    name: str,
-    value: Any,
-    low: float,
-    high: float,
-    *,
-    closed_low: bool = False,
-    closed_high: bool = False,
-) -> npt.NDArray[np.float64]:
-    """Return ``value`` as a new float64 array, every element in the interval.
-
-    The rule and the message are :func:`check_interval`'s, with the index of the first element
-    outside: ``duty_cycle must be in (0, 1), got 1.2 at index 3``.
-    """
-
-    def outside(x: npt.NDArray[np.float64]) -> Any:
-        ok_low = x >= low if closed_low else x > low
-        ok_high = x <= high if closed_high else x < high
-        return ~(ok_low & ok_high)
-
-    left = "[" if closed_low else "("
-    right = "]" if closed_high else ")"
-    return _check_array(name, value, outside, f"must be in {left}{_fmt(low)}, {_fmt(high)}{right}")
 
 
 def validate_choice(name: str, value: Any, choices: Iterable[str]) -> str:
@@ -336,10 +375,4 @@ def one_of(name: str, value: Any, choices: Iterable[Any], *, more: str = "") -> 
     >>> str(one_of("edge", "square", ("step", "rc")))
     "edge 'square' is invalid, it must be one of ('step', 'rc')"
     """
-    listed = ", ".join(repr(c) for c in choices)
-    tail = f" {more}" if more else ""
-    return ParameterError.of(name, f"{show(value)} is invalid, it must be one of ({listed}){tail}")
-
-
-def _fmt(x: float) -> str:
-    return f"{x:g}"
+    return ParameterError.of(name, is_not_one_of(value, choices, more=more))

@@ -183,10 +183,15 @@ def test_wrong_type_gives_the_line_of_the_key(tmp_path):
         ("fps: 30", "fps: 0", r"camera\.fps: must be > 0, got 0"),
         ("frames: 10", "frames: 0", r"camera\.frames: must be >= 1, got 0"),
         ("exposure_ms: 5", "exposure_ms: -1", r"camera\.exposure_ms: must be > 0, got -1"),
-        ("fps: 30", "fps: .inf", r"camera\.fps: must be finite, got inf"),
-        ("fps: 30", "fps: .nan", r"camera\.fps: must be finite, got nan"),
+        ("fps: 30", "fps: .inf", r"camera\.fps: must be a finite number, got inf"),
+        ("fps: 30", "fps: .nan", r"camera\.fps: must be a finite number, got nan"),
         ("exposure_ms: 5", "exposure_ms: 5\n  vblank_rows: -3", r"vblank_rows: must be >= 0"),
         ("exposure_ms: 5", "exposure_ms: 5\n  line_time_us: -1", r"line_time_us: must be >= 0"),
+        (  # the light model's rule names its parameter: the line and key of hlc itself
+            "duty_cycle: 0.5",
+            "duty_cycle: 0.5\n      edge: rc\n      hlc: -0.01",
+            r"scene\.yaml:19: lights\[1\]\.source\.hlc: must be >= 0, got -0\.01$",
+        ),
     ],
 )
 def test_out_of_range_values(tmp_path, old, new, pattern):
@@ -198,7 +203,7 @@ def test_out_of_range_values(tmp_path, old, new, pattern):
     ("extra", "pattern"),
     [
         ("optics: {blur_sigma_px: -1}", r"optics\.blur_sigma_px: must be >= 0, got -1"),
-        ("output: {video: {crf: 52}}", r"output\.video\.crf: must be <= 51, got 52"),
+        ("output: {video: {crf: 52}}", r"output\.video\.crf: must be in \[0, 51\], got 52"),
         (
             "output: {formats: [exr, avi]}",
             r"output\.formats\[1\]: 'avi' is invalid, it must be one of \('exr', 'mp4', 'mkv'\)",

@@ -699,8 +699,8 @@ def test_merge_start_must_be_below_end(tmp_path, merge, pattern):
 @pytest.mark.parametrize(
     ("merge", "pattern"),
     [
-        ("{start: 0}", r"hdr\.merge\.start: must be > 0, got 0"),
-        ("{end: 1.5}", r"hdr\.merge\.end: must be <= 1, got 1\.5"),
+        ("{start: 0}", r"hdr\.merge\.start: must be in \(0, 1\), got 0"),
+        ("{end: 1.5}", r"hdr\.merge\.end: must be in \(0, 1\], got 1\.5"),
         ("{method: mean}", r"hdr\.merge\.method: 'mean' is invalid, it must be one of \('alpha'\)"),
         ("{strat: 0.5}", r"hdr\.merge\.strat: unknown key; did you mean 'start'\?"),
     ],
@@ -799,7 +799,7 @@ def test_explicit_offset_errors_name_the_scene_key(tmp_path, new):
 
 @pytest.mark.parametrize(
     ("bits", "pattern"),
-    [(7, r"must be >= 8, got 7"), (25, r"must be <= 24, got 25"),
+    [(7, r"must be in \[8, 24\], got 7"), (25, r"must be in \[8, 24\], got 25"),
      (12.5, r"must be an integer, got a number 12\.5"), ("twelve", r"must be an integer")],
 )  # fmt: skip
 def test_adc_bits_outside_8_to_24_are_refused(tmp_path, bits, pattern):
@@ -857,12 +857,12 @@ def test_hdr_exposure_full_well_must_be_positive(tmp_path, value):
 
 def test_pixel_chain_error_without_hdr_names_the_sensor(tmp_path):
     text = MINIMAL.replace("sensor: {}", "sensor: {prnu: 1.5}")
-    load_raises(tmp_path, text, r"scene\.yaml:\d+: sensor\.prnu: must be < 1, got 1\.5")
+    load_raises(tmp_path, text, r"scene\.yaml:\d+: sensor\.prnu: must be in \[0, 1\), got 1\.5")
 
 
 def test_pixel_chain_error_with_hdr_names_the_sensor(tmp_path):
     text = _replace("prnu: 0.01", "prnu: 1.5")
-    load_raises(tmp_path, text, r"scene\.yaml:\d+: sensor\.prnu: must be < 1, got 1\.5")
+    load_raises(tmp_path, text, r"scene\.yaml:\d+: sensor\.prnu: must be in \[0, 1\), got 1\.5")
 
 
 # -- errors: physical keys without a sensor ------------------------------------------------------
@@ -1019,12 +1019,13 @@ def test_unknown_filter_kind_lists_the_channel_kinds(tmp_path):
         ("noise: false", "noise: 'off'", r"sensor\.noise: must be true or false, got 'off'"),
         ("seed: 123", "seed: 1.5", r"sensor\.seed: must be an integer, got a number 1\.5"),
         ("seed: 123", "seed: -3", r"sensor\.seed: must be >= 0, got -3"),
-        ("full_well_e: 20000", "full_well_e: .inf", r"sensor\.full_well_e: must be finite"),
+        ("full_well_e: 20000", "full_well_e: .inf",
+         r"sensor\.full_well_e: must be a finite number"),
         ("full_well_e: 20000", "full_well_e: [1]",
          r"sensor\.full_well_e: must be a number, got a list"),
         ("f_number: 2.8", "f_number: 0", r"optics\.f_number: must be > 0, got 0"),
         ("transmittance: 0.8", "transmittance: 1.5",
-         r"optics\.transmittance: must be <= 1, got 1\.5"),
+         r"optics\.transmittance: must be in \(0, 1\], got 1\.5"),
         ("transmittance: 0.8", "transmittance: high",
          r"optics\.transmittance: must be a number, got a string 'high'"),
         ("luminance_cd_m2: 4000", "luminance_cd_m2: bright",
@@ -1092,7 +1093,7 @@ def test_validate_shipped_physical_scenes(name):
     ("old", "new", "needle", "message"),
     [
         ("cfa: RCCB", "cfa: bayer", "cfa:", "sensor.cfa: cfa pattern 'bayer' is invalid"),
-        ("bits: 14", "bits: 25", "bits:", "sensor.adc.bits: must be <= 24, got 25"),
+        ("bits: 14", "bits: 25", "bits:", "sensor.adc.bits: must be in [8, 24], got 25"),
         ("merge: {method: alpha, start: 0.7, end: 0.9}", "merge: {start: 0.9, end: 0.8}",
          "merge:", "hdr.merge: merge start must be < end"),
     ],

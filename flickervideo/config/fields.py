@@ -4,9 +4,10 @@ Exports :class:`Section` (the base of every section of a file: a mapping whose u
 are refused with the nearest valid name) and the value types :data:`Number`, :data:`Integer`,
 :data:`Text`, :data:`Flag`, :func:`choice`, :data:`NumberOrAuto`, :data:`CurveSpec`,
 :data:`Point` and :func:`field`. A value that does not fit raises a pydantic error whose message
-is the final one (``must be a number, got a string '30'``); bounds are pydantic's own
-constraints, so the JSON Schema carries them, and :mod:`~flickervideo.config.messages` words
-them.
+is the final one (``must be a number, got a string '30'``), in the words of
+:mod:`flickervideo._checks` (:mod:`~flickervideo.config.messages`); bounds are pydantic's own
+constraints, so the JSON Schema carries them, worded the same (a field bounded on both sides,
+``must be in (0, 1], got 1.5``).
 """
 
 from __future__ import annotations
@@ -30,7 +31,17 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from .._checks import integer_digits, nearest, show
+from .._checks import (
+    MUST_BE_A_NUMBER,
+    MUST_BE_FINITE,
+    integer_digits,
+    is_not_one_of,
+    must_be,
+    must_be_in,
+    nearest,
+    show,
+)
+from .messages import describe, fail, interval_validator
 from .yaml import BAD_CHARACTERS
 
 __all__ = [
@@ -56,11 +67,7 @@ __all__ = [
     "Text",
     "choice",
     "curve",
-    "describe",
-    "exactly_one",
-    "fail",
     "field",
-    "given",
     "one_of_shapes",
     "safe_name",
 ]
@@ -79,25 +86,6 @@ LABEL_LENGTH = 100
 TEXT_PATTERN = f"^[^{BAD_CHARACTERS}]*$"
 #: The most characters of a :data:`FilePath`.
 PATH_LENGTH = 4096
-
-
-def describe(value: Any) -> str:
-    """``a number 3``, ``a string 'x'``, ``null None``: a value and its YAML type, for messages."""
-    if value is None:
-        kind = "null"
-    elif isinstance(value, bool):
-        kind = "a boolean"
-    elif isinstance(value, (int, float)):
-        kind = "a number"
-    elif isinstance(value, str):
-        kind = "a string"
-    elif isinstance(value, list):
-        kind = "a list"
-    elif isinstance(value, dict):
-        kind = "a mapping"
-    else:
-        kind = type(value).__name__
-    return f"{kind} {show(value)}"
 
 
 def one_of_shapes(shapes: dict[str, Any], pick: Callable[[Any], str | None], message: str) -> Any:
@@ -124,24 +112,16 @@ def one_of_shapes(shapes: dict[str, Any], pick: Callable[[Any], str | None], mes
     ]
 
 
-def fail(message: str, *, key: str | None = None) -> PydanticCustomError:
-    """A validation error with the final ``message``; ``key`` names a sub-key it is about."""
-    ctx: dict[str, Any] = {"text": message}
-    if key is not None:
-        ctx["key"] = key
-    return PydanticCustomError("flickervideo", "{text}", ctx)
-
-
 def _number(value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise fail(f"must be a number, got {describe(value)}")
+        raise fail(f"{MUST_BE_A_NUMBER}, got {describe(value)}")
     try:
         out = float(value)
     except OverflowError:  # an integer beyond float64
         digits = integer_digits(int(value))
-        raise fail(f"must be finite, got an integer of {digits} digits") from None
+        raise fail(f"{MUST_BE_FINITE}, got an integer of {digits} digits") from None
     if not math.isfinite(out):
-        raise fail(f"must be finite, got {show(value)}")
+        raise fail(f"{MUST_BE_FINITE}, got {show(value)}")
     return out
 
 
@@ -292,10 +272,9 @@ def choice(options: tuple[str, ...]) -> Any:
     def check(value: Any) -> str:
         value = _text(value)
         if value not in options:
-            listed = ", ".join(repr(o) for o in options)
             hint = nearest(value, options)
-            more = f" (did you mean {hint!r}?)" if hint else ""
-            raise fail(f"{show(value)} is invalid, it must be one of ({listed}){more}")
+            more = f"(did you mean {hint!r}?)" if hint else ""
+            raise fail(is_not_one_of(value, options, more=more))
         return value
 
     return Annotated[
@@ -310,7 +289,7 @@ def _number_or_auto(value: Any) -> float | str:
         return "auto"
     out = _number(value)
     if not out > 0:
-        raise fail(f"must be > 0, got {show(value)}")
+        raise fail(f"{must_be('>', 0)}, got {show(value)}")
     return out
 
 
@@ -388,24 +367,26 @@ CurveSpec = curve((("csv",),), named=False)
 Point = Annotated[list[Number], Field(min_length=2, max_length=2)]
 
 
-def given(key: str) -> dict[str, Any]:
-    """JSON Schema: ``key`` is given and not null (a null key is a key left out, to the loader)."""
-    return {"required": [key], "properties": {key: {"not": {"type": "null"}}}}
-
-
-def exactly_one(*keys: str) -> dict[str, Any]:
-    """JSON Schema: exactly one of ``keys`` is given (not null)."""
-    return {"oneOf": [given(k) for k in keys]}
-
-
 def field(doc: str, default: Any = ..., **bounds: Any) -> Any:
     """A field with its documentation, default (``...``: required) and bounds (gt, ge, lt, le).
 
-    A section class as the default means that section with its own defaults.
+    A section class as the default means that section with its own defaults. The bounds are
+    pydantic's own constraints (the JSON Schema carries them); a field bounded on both sides
+    is refused in the words of the interval, ``must be in (0, 1], got 1.5``, as
+    :func:`~flickervideo._checks.check_interval` words it, not one side at a time.
     """
     if isinstance(default, type):
-        return Field(default_factory=default, description=doc, **bounds)
-    return Field(default, description=doc, **bounds)
+        info = Field(default_factory=default, description=doc, **bounds)
+    else:
+        info = Field(default, description=doc, **bounds)
+    low = [k for k in ("gt", "ge") if k in bounds]
+    high = [k for k in ("lt", "le") if k in bounds]
+    if low and high:
+        words = must_be_in(
+            bounds[low[0]], bounds[high[0]], closed_low=low[0] == "ge", closed_high=high[0] == "le"
+        )
+        info.metadata.append(interval_validator(words))
+    return info
 
 
 class Section(BaseModel):

@@ -6,7 +6,9 @@ light sources, stay under ``$defs``), a key that may be null typed ``[type, "nul
 generated titles. A schema accepts what the declaration accepts; what the keys mean together
 (shapes inside the frame, timing within a frame period) is for the loaders alone. The scene's,
 the sweep's and the dataset's schemas (``flickervideo schema``, ``--sweep``, ``--dataset``) are
-each declared beside their file's model, with :func:`file_schema`.
+each declared beside their file's model, with :func:`file_schema`; :func:`given` and
+:func:`exactly_one` are the rules a model adds to its own schema (a key given, exactly one of
+some keys given).
 """
 
 from __future__ import annotations
@@ -22,10 +24,20 @@ from pydantic import BaseModel
 
 from .fields import MAX_INTEGER
 
-__all__ = ["file_schema", "tidy_schema"]
+__all__ = ["exactly_one", "file_schema", "given", "tidy_schema"]
 
 # pydantic writes the bounds of a nullable number under their Python names
 _BOUNDS = {"gt": "exclusiveMinimum", "ge": "minimum", "lt": "exclusiveMaximum", "le": "maximum"}
+
+
+def given(key: str) -> dict[str, Any]:
+    """JSON Schema: ``key`` is given and not null (a null key is a key left out, to the loader)."""
+    return {"required": [key], "properties": {key: {"not": {"type": "null"}}}}
+
+
+def exactly_one(*keys: str) -> dict[str, Any]:
+    """JSON Schema: exactly one of ``keys`` is given (not null)."""
+    return {"oneOf": [given(k) for k in keys]}
 
 
 def _tidy(node: Any, defs: dict[str, Any], shared: Mapping[str, str]) -> Any:

@@ -26,12 +26,9 @@ import numpy as np
 
 from .._checks import (
     check_finite,
-    check_finite_array,
     check_interval,
-    check_interval_array,
-    check_non_negative_array,
+    check_non_negative,
     check_positive,
-    check_positive_array,
     refuse_elements,
     show,
     validate_choice,
@@ -132,10 +129,10 @@ class RectifiedAC(ArrayFieldsEq, PeriodicLight):
 
     def _init_batch(self) -> None:
         """``__post_init__`` for a batch: the same rules and constants, element by element."""
-        f = check_positive_array("mains_hz", self.mains_hz)
+        f = check_positive("mains_hz", self.mains_hz)
         rect = validate_choice("rectification", self.rectification, RECTIFICATIONS)
         dim = validate_choice("dimming", self.dimming, DIMMINGS)
-        c = check_interval_array("dimming_cycle", self.dimming_cycle, 0.0, 1.0, closed_low=True)
+        c = check_interval("dimming_cycle", self.dimming_cycle, 0.0, 1.0, closed_low=True)
         if dim == "none":
             refuse_elements(
                 "dimming_cycle",
@@ -147,9 +144,9 @@ class RectifiedAC(ArrayFieldsEq, PeriodicLight):
         params = {
             "mains_hz": f,
             "dimming_cycle": c,
-            "offset": check_non_negative_array("offset", self.offset),
-            "contrast": check_non_negative_array("contrast", self.contrast),
-            "phase_deg": check_finite_array("phase_deg", self.phase_deg),
+            "offset": check_non_negative("offset", self.offset),
+            "contrast": check_non_negative("contrast", self.contrast),
+            "phase_deg": check_finite("phase_deg", self.phase_deg),
         }
         shape = broadcast_params(params)
         store(self, params)

@@ -246,7 +246,7 @@ class PeriodicLight(Light):
         object.__setattr__(self, "_W1", float(self._W(np.ones(1))[0]))
 
     def _init_periodic_batch(
-        self, q: Params, *, F: FloatArray, p: FloatArray, w_min: Any, w_max: Any
+        self, q: Params, *, F: float | FloatArray, p: float | FloatArray, w_min: Any, w_max: Any
     ) -> None:
         """:meth:`_init_periodic` for a batch: the same constants, element by element.
 

@@ -91,16 +91,16 @@ def broadcast_against(name: str, own: tuple[int, ...], shape: tuple[int, ...], o
         ) from None
 
 
-def broadcast_params(params: Mapping[str, FloatArray]) -> tuple[int, ...]:
-    """The broadcast shape of checked parameter arrays; a ParameterError if they do not broadcast.
+def broadcast_params(params: Mapping[str, float | FloatArray]) -> tuple[int, ...]:
+    """The broadcast shape of checked parameters (floats or arrays); a ParameterError if none.
 
     The error names the first parameter whose shape does not fit the ones before it.
     """
     shape: tuple[int, ...] = ()
     seen: list[str] = []
     for name, v in params.items():
-        shape = broadcast_against(name, v.shape, shape, ", ".join(seen))
-        if v.ndim:
+        shape = broadcast_against(name, np.shape(v), shape, ", ".join(seen))
+        if np.ndim(v):
             seen.append(name)
     return shape
 
@@ -116,14 +116,14 @@ def broadcast_parts(lights: Sequence[Any], name: str) -> tuple[int, ...]:
     return shape
 
 
-def store(obj: object, params: Mapping[str, FloatArray]) -> None:
-    """Set checked parameters on a frozen model: floats for 0-d arrays, read-only arrays else."""
+def store(obj: object, params: Mapping[str, float | FloatArray]) -> None:
+    """Set checked parameters on a frozen model: floats as floats, arrays made read-only."""
     for name, v in params.items():
-        if v.ndim == 0:
-            object.__setattr__(obj, name, float(v))
-        else:
+        if isinstance(v, np.ndarray) and v.ndim:
             v.flags.writeable = False
             object.__setattr__(obj, name, v)
+        else:
+            object.__setattr__(obj, name, float(v))
 
 
 def plain(value: Any) -> Any:

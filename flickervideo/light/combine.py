@@ -27,7 +27,6 @@ from .._checks import (
     check_finite,
     check_interval,
     check_non_negative,
-    check_non_negative_array,
     check_positive,
     show,
 )
@@ -46,7 +45,6 @@ from .batch import (
     broadcast_against,
     broadcast_parts,
     common_period,
-    is_batch,
     not_for_batch,
     period_array,
     plain,
@@ -182,12 +180,8 @@ class Scaled(ArrayFieldsEq, Light):
 
     def __post_init__(self) -> None:
         check_lights([self.light], "light")
-        if not is_batch(self.factor):
-            object.__setattr__(self, "factor", check_non_negative("factor", self.factor))
-            object.__setattr__(self, "_shape", self.light.batch_shape)
-            return
-        factor = check_non_negative_array("factor", self.factor)
-        shape = broadcast_against("factor", factor.shape, self.light.batch_shape, "the light")
+        factor = check_non_negative("factor", self.factor)  # a float, or an array: a batch
+        shape = broadcast_against("factor", np.shape(factor), self.light.batch_shape, "the light")
         store(self, {"factor": factor})
         object.__setattr__(self, "_shape", shape)
 

@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .._checks import check_non_negative, check_non_negative_array
+from .._checks import check_non_negative
 from .base import FloatArray, Light, _scalar_or_array, as_time, quiet_nonfinite
-from .batch import ArrayFieldsEq, is_batch, period_array, plain, store
+from .batch import ArrayFieldsEq, period_array, plain, store
 
 __all__ = ["Constant"]
 
@@ -35,10 +35,7 @@ class Constant(ArrayFieldsEq, Light):
     kind = "constant"
 
     def __post_init__(self) -> None:
-        if is_batch(self.level):
-            store(self, {"level": check_non_negative_array("level", self.level)})
-        else:
-            object.__setattr__(self, "level", check_non_negative("level", self.level))
+        store(self, {"level": check_non_negative("level", self.level)})  # a float, or an array
 
     @property
     def batch_shape(self) -> tuple[int, ...]:  # noqa: D102 - documented on Light

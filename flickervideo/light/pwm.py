@@ -36,12 +36,9 @@ import numpy as np
 
 from .._checks import (
     check_finite,
-    check_finite_array,
     check_interval,
-    check_interval_array,
-    check_non_negative_array,
+    check_non_negative,
     check_positive,
-    check_positive_array,
     refuse_elements,
     show,
     validate_choice,
@@ -127,9 +124,7 @@ class PWM(ArrayFieldsEq, PeriodicLight):
         f = check_positive("frequency_hz", self.frequency_hz)
         d = check_interval("duty_cycle", self.duty_cycle, 0.0, 1.0)
         edge = validate_choice("edge", self.edge, EDGES)
-        h = check_finite("hlc", self.hlc)
-        if h < 0:
-            raise ParameterError(f"hlc must be >= 0, got {show(self.hlc)}")
+        h = check_non_negative("hlc", self.hlc)
         if edge == "step" and h != 0:
             raise ParameterError(
                 f"hlc must be 0 for edge 'step', got {show(self.hlc)}; "
@@ -187,12 +182,11 @@ class PWM(ArrayFieldsEq, PeriodicLight):
 
     def _init_batch(self) -> None:
         """``__post_init__`` for a batch: the same rules and constants, element by element."""
-        f = check_positive_array("frequency_hz", self.frequency_hz)
-        d = check_interval_array("duty_cycle", self.duty_cycle, 0.0, 1.0)
+        f = check_positive("frequency_hz", self.frequency_hz)
+        d = check_interval("duty_cycle", self.duty_cycle, 0.0, 1.0)
         edge = validate_choice("edge", self.edge, EDGES)
-        h = check_finite_array("hlc", self.hlc)
+        h = check_non_negative("hlc", self.hlc)
         h_raw = np.asarray(self.hlc)  # shown in messages as given
-        refuse_elements("hlc", h < 0, h_raw, "must be >= 0")
         if edge == "step":
             refuse_elements(
                 "hlc",
@@ -205,9 +199,9 @@ class PWM(ArrayFieldsEq, PeriodicLight):
             "frequency_hz": f,
             "duty_cycle": d,
             "hlc": h,
-            "offset": check_non_negative_array("offset", self.offset),
-            "contrast": check_non_negative_array("contrast", self.contrast),
-            "phase_deg": check_finite_array("phase_deg", self.phase_deg),
+            "offset": check_non_negative("offset", self.offset),
+            "contrast": check_non_negative("contrast", self.contrast),
+            "phase_deg": check_finite("phase_deg", self.phase_deg),
         }
         shape = broadcast_params(params)
         if edge == "linear":  # DESIGN: 2H <= D, D + 2H <= 1

@@ -16,8 +16,10 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import BeforeValidator, ConfigDict, Field, create_model, model_validator
 
-from .._checks import nearest, show
-from ..config.fields import FilePath, Number, Section, Text, choice, describe, fail, given
+from .._checks import is_not_one_of, nearest, show
+from ..config.fields import FilePath, Number, Section, Text, choice
+from ..config.messages import describe, fail
+from ..config.schema import given
 from ..light.ac import DIMMINGS, RECTIFICATIONS
 from ..light.pwm import EDGES
 from ..light.registry import KINDS
@@ -112,12 +114,11 @@ def _head(value: Any) -> Any:
         raise fail(f"is required (one of {', '.join(KINDS)})", key="kind")
     kind = value["kind"]
     if not isinstance(kind, str) or kind not in KINDS:
-        listed = ", ".join(repr(k) for k in KINDS)
-        hint = nearest(kind, KINDS) if isinstance(kind, str) else None
-        more = f" (did you mean {hint!r}?)" if hint else ""
         if not isinstance(kind, str) or not kind:
             raise fail(f"must be a non-empty string, got {describe(kind)}", key="kind")
-        raise fail(f"{show(kind)} is invalid, it must be one of ({listed}){more}", key="kind")
+        hint = nearest(kind, KINDS)
+        more = f"(did you mean {hint!r}?)" if hint else ""
+        raise fail(is_not_one_of(kind, KINDS, more=more), key="kind")
     return value
 
 

@@ -32,9 +32,9 @@ from ..config.fields import (
     SpectrumSpec,
     Text,
     choice,
-    exactly_one,
     field,
 )
+from ..config.schema import exactly_one
 from ..io.formats import EXR_COMPRESSIONS, FORMATS, X264_PRESETS
 from ..isp.display import TRANSFERS
 from ..isp.tonemap import TONEMAPS

@@ -27,11 +27,11 @@ from ..config.fields import (
     Section,
     Text,
     choice,
-    exactly_one,
-    fail,
     field,
     one_of_shapes,
 )
+from ..config.messages import fail
+from ..config.schema import exactly_one
 from ..metrics.references import MMP_REFERENCES
 from ..metrics.registry import HIGHER_IS
 from ..scene.sources import Source
