@@ -385,7 +385,7 @@ def field(doc: str, default: Any = ..., **bounds: Any) -> Any:
         words = must_be_in(
             bounds[low[0]], bounds[high[0]], closed_low=low[0] == "ge", closed_high=high[0] == "le"
         )
-        info.metadata.append(interval_validator(words))
+        info.metadata.append(interval_validator(words))  # applied as Annotated metadata is
     return info
 
 
