@@ -1,5 +1,6 @@
 from . import (
     cli,
+    config,
     dataset,
     geometry,
     io,
@@ -27,6 +28,7 @@ __all__ = [
     "SceneError",
     "__version__",
     "cli",
+    "config",
     "dataset",
     "geometry",
     "io",

@@ -31,12 +31,12 @@ import yaml
 from _cli import run_cli
 from pydantic import ValidationError
 
+from flickervideo.config.messages import validation_message
+from flickervideo.config.yaml import Where
 from flickervideo.errors import SceneError
 from flickervideo.light.registry import KINDS
 from flickervideo.scene import SceneFile, json_schema, scene_from_dict
-from flickervideo.scene.messages import validation_message
 from flickervideo.scene.sources import SOURCE_MODELS, source_keys
-from flickervideo.scene.yaml_source import Where
 
 SHIPPED = sorted(
     Path(str(p)) for p in (resources.files("flickervideo") / "scenes").iterdir()
@@ -300,11 +300,11 @@ _LIGHT = {"name": "a", "rect": [1, 1, 2, 2], "source": {"kind": "constant", "lev
         (_cam(width=True), r"must be an integer, got a boolean True"),
         (_cam(fps=[1]), r"camera\.fps: must be a number, got a list \[1\]"),
         (_cam(fps=0), r"camera\.fps: must be > 0, got 0$"),
-        (_cam(fps=float("inf")), r"must be finite, got inf"),
-        (_cam(fps=10**400), r"camera\.fps: must be finite, got an integer of 401 digits"),
+        (_cam(fps=float("inf")), r"must be a finite number, got inf"),
+        (_cam(fps=10**400), r"camera\.fps: must be a finite number, got an integer of 401 digits"),
         (_with(seed=-1), r"seed: must be >= 0, got -1"),
-        (_with(output={"video": {"crf": 52}}), r"output\.video\.crf: must be <= 51, got 52"),
-        (_with(optics={"transmittance": 1.5}), r"must be <= 1, got 1\.5"),
+        (_with(output={"video": {"crf": 52}}), r"output\.video\.crf: must be in \[0, 51\], got 52"),
+        (_with(optics={"transmittance": 1.5}), r"must be in \(0, 1\], got 1\.5"),
         (_with(name=""), r"name: must be a non-empty string, got a string ''"),
         (_with(output={"compression": "zipp"}), r"'zipp' is invalid.*did you mean 'zip'\?"),
         (

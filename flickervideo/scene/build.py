@@ -18,6 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from .._files import MAX_IMAGE_FILE_BYTES, check_input_file
+from ..config.fields import Section
+from ..config.keys import Key, parse_key
+from ..config.yaml import Where
 from ..errors import FlickerVideoError, InputError, ParameterError
 from ..geometry import shape_from_dict
 from ..light.base import Light
@@ -25,14 +28,12 @@ from ..light.constant import Constant
 from ..light.registry import from_dict
 from ..metrics.roi import ROI
 from .camera import build_camera, check_hdr_order
-from .fields import Section
 from .limits import check_limits
 from .model import Background, Camera, LightPatch, Scene
 from .physical import build_sensor, spectral_radiance
 from .rois import background_roi, inner_roi
 from .sources import SOURCE_MODELS
 from .spec import LightSpec, RoiSpec, SceneFile
-from .yaml_source import Key, Where, parse_path
 
 __all__ = ["build_scene"]
 
@@ -44,7 +45,7 @@ def _blame(where: Where, parts: list[Key], exc: FlickerVideoError) -> Exception:
     """``exc`` of the object at ``parts``, placed at its parameter's key when it names one."""
     if exc.param is None:
         return where.error(parts, str(exc))
-    return where.error(parts + parse_path(exc.param), exc.detail)
+    return where.error([*parts, *parse_key(exc.param)], exc.detail)
 
 
 def _given(section: Section, key: str) -> bool:

@@ -9,8 +9,6 @@ metrics' (names and plug-ins that cannot be imported).
 
 from __future__ import annotations
 
-import copy
-import functools
 import os
 from collections.abc import Sequence
 from importlib import resources
@@ -19,12 +17,14 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from ..config.fields import safe_name
+from ..config.keys import parse_key
+from ..config.messages import validation_message
+from ..config.schema import file_schema
+from ..config.yaml import Where, check_document, read_yaml
 from ..errors import FlickerVideoError, InputError, ParameterError, SceneError
 from ..light.tabulated import read_samples
-from ..scene.fields import safe_name
-from ..scene.messages import validation_message
-from ..scene.schema import tidy_schema
-from ..scene.yaml_source import Where, check_document, parse_path, read_yaml
+from ..scene.sources import SCHEMA_DEFS
 from .engine import SweepPlan, plan_sweep
 from .space import AxisError
 from .spec import MetricEntry, SweepFile, metric_spec
@@ -102,9 +102,8 @@ def _plan(
         try:
             inlined = _inline_csv(light, Path(base or "."))
         except (ParameterError, InputError) as exc:
-            raise where.error(
-                ["light", *parse_path(exc.param or "")], exc.detail or str(exc)
-            ) from None
+            at = ["light", *(parse_key(exc.param) if exc.param else [])]
+            raise where.error(at, exc.detail or str(exc)) from None
         sweep = SweepFile.model_validate(sweep.model_dump() | {"light": inlined})
     try:
         return plan_sweep(sweep)
@@ -113,7 +112,7 @@ def _plan(
     except ParameterError as exc:
         if exc.param is None:
             raise where.error([], str(exc)) from None
-        raise where.error(parse_path(exc.param), exc.detail) from None
+        raise where.error(parse_key(exc.param), exc.detail) from None
 
 
 def is_sweep_file(path: str | os.PathLike[str]) -> bool:
@@ -169,16 +168,12 @@ def _inline_csv(spec: Any, base: Path) -> Any:
     return out
 
 
-@functools.cache
-def _schema() -> dict[str, Any]:
-    return tidy_schema(
+def sweep_schema() -> dict[str, Any]:
+    """The sweep-file schema as a JSON Schema (draft 2020-12)."""
+    return file_schema(
         SweepFile,
         title="flickervideo sweep",
         description="A sweep file: a light, a camera, a pixel, the configurations and metrics.",
         id_="https://flickervideo.example/sweep.schema.json",
+        shared=SCHEMA_DEFS,
     )
-
-
-def sweep_schema() -> dict[str, Any]:
-    """The sweep-file schema as a JSON Schema (draft 2020-12)."""
-    return copy.deepcopy(_schema())

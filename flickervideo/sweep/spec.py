@@ -16,9 +16,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Self
 
 from pydantic import ConfigDict, Field, model_validator
 
-from ..metrics.references import MMP_REFERENCES
-from ..metrics.registry import HIGHER_IS
-from ..scene.fields import (
+from ..config.fields import (
     FilePath,
     Flag,
     Integer,
@@ -29,11 +27,13 @@ from ..scene.fields import (
     Section,
     Text,
     choice,
-    exactly_one,
-    fail,
     field,
     one_of_shapes,
 )
+from ..config.messages import fail
+from ..config.schema import exactly_one
+from ..metrics.references import MMP_REFERENCES
+from ..metrics.registry import HIGHER_IS
 from ..scene.sources import Source
 from ..sensor.hdr import HDR_TIMINGS
 
