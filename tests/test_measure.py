@@ -126,10 +126,11 @@ def test_metrics_of_a_render_equal_those_of_its_exact_ground_truth(rendered, tmp
         fmi = (x.max() - x.min()) / (x.max() + x.min())
         # FDI's off-level rule (README, "Which X_ref,off"): undefined (null) where the off
         # stretch is brighter than the ROI with its light at its lowest level (4 ms x the level
-        # of LOWEST) by more than 10 % (the lamp: 0.3 against its AC's 0.1), or where no frame is
-        # distinguishable from it and the light is steady (dc, background)
+        # of LOWEST) by more than 10 % and the ROI's mean is within 10 % above it (the lamp's
+        # 0.3 stretch is above its AC's 0.1, but the lamp's mean is told from it), or where no
+        # frame is distinguishable from it and the light is steady (dc, background)
         name = r["name"]
-        not_dark = off > 1.1 * 4 * LOWEST[name]
+        not_dark = off > 1.1 * 4 * LOWEST[name] and (x.mean() - off) / off < 0.1
         steady_at_it = name in ("dc", "background") and np.all(weber < 0.1)
         fdi = None if not_dark or steady_at_it else np.mean(weber >= 0.1)
         mmp = np.mean(np.abs(x - on) <= 0.1 * on)

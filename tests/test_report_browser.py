@@ -338,5 +338,7 @@ def test_an_mp4_only_render_page_plays_with_its_table_complete(browser, mp4_only
     assert [r[0] for r in rows] == [e["name"] for e in metrics["rois"]] == ["led", "off", "on"]
     for row, e in zip(rows, metrics["rois"], strict=True):
         assert len(row) == 12 and row[11] == ("1" if e["saturated"] else "0"), row
-        assert [float(row[i]) for i in (5, 7, 9)] == [e["fmi"], e["fdi"], e["mmp"]]
+        # an undefined metric (FDI of a steady patch) is the dash, its value null
+        shown = [None if row[i] == "–" else float(row[i]) for i in (5, 7, 9)]
+        assert shown == [e["fmi"], e["fdi"], e["mmp"]]
     _not_blank(png)
