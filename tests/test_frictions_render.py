@@ -400,7 +400,9 @@ def test_ground_truth_frequency_of_the_measured_segment():
     assert e["frequency_note"] == (
         "ROI 'lamp': no fundamental or apparent frequency: its measured stretch (frames 0-11, "
         "0 s to 0.371667 s) spans 2 segments of 'lamp' with fundamentals none (not periodic), "
-        "70 Hz"
+        "70 Hz, so its FMI, FDI and MMP measure the changes between them (the schedule "
+        "switching the light) as well as any flicker within one; measure within one segment "
+        "(measure.start_frame, --start-frame) for its flicker"
     )
 
 
@@ -413,6 +415,13 @@ def test_run_json_notes_a_stretch_over_segments(tmp_path):
     lamp = run["ground_truth"]["rois"][0]
     assert lamp["name"] == "lamp" and lamp["apparent_frequency_hz"] is None
     assert _changes(run) == [_truth(0)["lamp"]["frequency_note"]]
+    # rois.json carries it too, and measure repeats it first among its notes
+    assert _read(out, "rois.json")["notes"] == [_truth(0)["lamp"]["frequency_note"]]
+    rc, printed, _ = run_cli(["measure", str(out), "-o", str(tmp_path / "m"), "-q"])
+    assert rc == 0
+    measured = _read(tmp_path / "m", "metrics.json")["notes"]
+    assert measured[0] == f"render: {_truth(0)['lamp']['frequency_note']}"
+    assert f"note: render: {_truth(0)['lamp']['frequency_note']}" in printed
 
 
 def test_the_chart_has_the_frequency_of_every_lamp():

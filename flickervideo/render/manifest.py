@@ -118,8 +118,9 @@ class ManifestWriter(Writer):
         """Write ``rois.json``, ``run.json`` and ``groundtruth.csv``."""
         folder = self._write_plan.folder
         scene = self.plan.scene
-        # the scene's changes (a shortened render's measurement settings) travel to measure
-        notes = {"notes": list(scene.notes)} if scene.notes else {}
+        # the scene's changes (a shortened render's measurement settings) and the ROIs whose
+        # stretch crosses a schedule's segments travel to measure, which repeats them
+        notes = {"notes": self.notes} if self.notes else {}
         write_json(
             folder / "rois.json",
             {

@@ -138,7 +138,9 @@ def _measured_fundamental(
     return None, (
         f"ROI {roi.name!r}: no fundamental or apparent frequency: its measured stretch (frames "
         f"{start}-{last}, {a:.6g} s to {b:.6g} s) spans {len(fs)} segments of "
-        f"{plan.names[source]!r} with fundamentals {shown}"
+        f"{plan.names[source]!r} with fundamentals {shown}, so its FMI, FDI and MMP measure the "
+        "changes between them (the schedule switching the light) as well as any flicker within "
+        "one; measure within one segment (measure.start_frame, --start-frame) for its flicker"
     )
 
 
