@@ -168,7 +168,10 @@ class Writer(abc.ABC):
     @classmethod
     def setting(cls, plan: WritePlan, key: str) -> Any:
         """The value of ``output.<key>`` (``"video.crf"``) this writer owns, default if unset."""
-        head, _, tail = key.partition(".")
+        from ...config.keys import parse_key  # the one key-path dialect
+
+        head, *rest = (str(k) for k in parse_key(key))
+        tail = rest[0] if rest else ""
         declared = cls.options[head]
         value = plan.options.get(head)
         if isinstance(declared, Options):
