@@ -348,7 +348,11 @@ def test_metrics_json_is_strict_and_records_the_values(traffic, tmp_path):
 
     record = json.loads((tmp_path / "m" / "metrics.json").read_text(), parse_constant=refuse)
     assert record["linearized"] == "srgb" and record["transfer_tag"] == "iec61966_2_1"
-    assert record["notes"][0].startswith("linearized: sRGB")
+    # the render's notes first (the lamps' stretches cross their schedules' segments), then
+    # what measure did to the values
+    render_notes = [n for n in record["notes"] if n.startswith("render: ")]
+    assert record["notes"][: len(render_notes)] == render_notes and len(render_notes) == 3
+    assert record["notes"][len(render_notes)].startswith("linearized: sRGB")
 
 
 # -- 7: display white ---------------------------------------------------------------------------
