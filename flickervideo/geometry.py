@@ -3,7 +3,7 @@
 Exports :class:`Rect`, :class:`Circle`, :class:`Polygon`, the union type :data:`Shape`, the
 names :data:`SHAPES` and :func:`shape_from_dict`, the inverse of every shape's ``to_dict``.
 
-Coordinates follow ``DESIGN.md`` ("Conventions"): x is the column axis, y the row axis, in
+Coordinates follow ``docs/design.md``, "Conventions": x is the column axis, y the row axis, in
 pixels, with the origin at the top-left corner of pixel (0, 0); pixel (row r, col c) is the unit
 square [c, c + 1) x [r, r + 1). Floats are allowed everywhere, so a shape can cover pixels
 fractionally (:mod:`flickervideo.coverage` computes that coverage exactly). A ``Rect`` is an ROI

@@ -4,8 +4,8 @@ Exports :class:`ExposureTiming`. Row r of frame k, exposure e, is exposed over
 
     t0 = start + k / fps + r * line_time + offset_e,    t1 = t0 + exposure_e
 
-(``DESIGN.md``, "Exposure placement"); line_time = 0 is a global shutter. The study, the sweep
-and the renderer all take their windows from here. Times are float64 seconds.
+(``docs/design.md``, "Rolling-shutter windows"); line_time = 0 is a global shutter. The study, the
+sweep and the renderer all take their windows from here. Times are float64 seconds.
 """
 
 from __future__ import annotations

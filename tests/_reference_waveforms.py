@@ -1,12 +1,13 @@
 """Independent reference waveforms for the light-model tests.
 
-Every waveform here is written straight from ``/work/shared/DESIGN.md`` (sections "Light models
-(exact)" and "Conventions") with plain Python :mod:`math`; nothing calls into ``flickervideo``,
-so a mistake in the package's closed forms cannot be copied into the reference:
+Every waveform here is written straight from ``docs/design.md``, "Light models" and
+``docs/design.md``, "Conventions" with plain Python :mod:`math`; nothing calls into
+``flickervideo``, so a mistake in the package's closed forms cannot be copied into the reference:
 
-- L(t) = offset + contrast * w(u), u = frac(f t - phase_deg / 360) (DESIGN "Conventions");
-- PWM step / linear / rc edges (DESIGN "Light models"); the RC steady-state levels v0, vD are not
-  taken from a closed form but found by iterating the one-period map of the first-order low-pass
+- L(t) = offset + contrast * w(u), u = frac(f t - phase_deg / 360) (``docs/design.md``,
+  "Conventions");
+- PWM step / linear / rc edges (``docs/design.md``, "PWM"); the RC steady-state levels v0, vD are
+  not taken from a closed form but found by iterating the one-period map of the first-order low-pass
   until it stops changing;
 - rectified AC: theta = 2 pi (f t - phase / 360), full wave |sin theta|, half wave
   max(sin theta, 0), leading dimming zeroes the first fraction c of each half cycle, trailing the
@@ -23,7 +24,8 @@ where L jumps, has a kink or changes monotonicity, derived here from the definit
 package's closed forms are checked against.
 
 :data:`CASES` holds the light specifications (the plain-data form ``{"kind": ..., ...}`` of
-DESIGN's registry) used across the test files; :func:`reference` builds the reference of one.
+``docs/design.md``, "Light models") used across the test files; :func:`reference` builds the
+reference of one.
 """
 
 from __future__ import annotations
@@ -128,7 +130,7 @@ def rc_steady_state(duty_cycle: float, tau_u: float) -> tuple[float, float]:
 
 
 class PWMRef(Ref):
-    """DESIGN "PWM": drive on for u in [0, D); step, linear or rc edge."""
+    """``docs/design.md``, "PWM": drive on for u in [0, D); step, linear or rc edge."""
 
     def __init__(
         self,
@@ -201,7 +203,8 @@ class PWMRef(Ref):
 
 
 class ACRef(Ref):
-    """DESIGN "Rectified AC": theta = 2 pi (f t - phase / 360), phase-cut dimming per half cycle."""
+    """``docs/design.md``, "Rectified AC": theta = 2 pi (f t - phase / 360), phase-cut dimming per
+    half cycle."""
 
     def __init__(
         self,
@@ -253,7 +256,8 @@ class ACRef(Ref):
 
 
 class TabulatedRef(Ref):
-    """DESIGN "tabulated": piecewise linear through the samples of one cycle."""
+    """``docs/design.md``, "Constant, tabulated and combined lights": piecewise linear through the
+    samples of one cycle."""
 
     def __init__(
         self,

@@ -1,8 +1,9 @@
 """The package's layout: stages in one order, no import cycles, small modules and functions.
 
-Where the rules come from: ``DESIGN.md`` ("Stages (the folders show the pipeline)": data moves
-one way, a stage knows nothing of the later ones) and the architecture issue's acceptance (no
-module over 450 lines, no function over 80, no import cycle, no stage importing a later stage).
+Where the rules come from: ``docs/design.md``, "Stages and hand-offs" (data moves one way, a
+stage knows nothing of the later ones; no module over 450 lines, no function over 80, no import
+cycle, no stage importing a later stage) and ``docs/design.md``, "Adding a writer" (no format
+name tested outside the writers).
 The imports are read from the source with :mod:`ast` (both ``.py`` and the ``.pyi`` stubs of
 the lazily loaded packages), including imports inside functions; only ``if TYPE_CHECKING:``
 blocks are left out, since they never run.

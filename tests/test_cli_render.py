@@ -1,13 +1,13 @@
 """``flickervideo render`` on the command line: outputs, atomicity and errors.
 
-Where the expected behaviour comes from: ``DESIGN.md`` "Outputs" (a render writes one folder;
-files appear whole or not at all), ``flickervideo.io.outdir`` (a non-empty folder that is not
-an earlier render, recognised by its ``run.json``, is refused unless ``--overwrite``; work goes to a
-hidden ``.NAME.partial-*`` folder beside the target, removed when the run fails) and the CLI
-module docstring (library errors are one line on stderr, exit status 2; an interrupted render
-exits 130 and writes nothing). Frame counts are the scene's (or ``--frames N``). Failures are
-injected by replacing the EXR and video writers the renderer calls with ones that raise after
-a few frames.
+Where the expected behaviour comes from: ``docs/design.md``, "Outputs" (a render writes one
+folder) and ``docs/design.md``, "Safety" (files appear whole or not at all),
+``flickervideo.io.outdir`` (a non-empty folder that is not an earlier render, recognised by its
+``run.json``, is refused unless ``--overwrite``; work goes to a hidden ``.NAME.partial-*`` folder
+beside the target, removed when the run fails) and the CLI module docstring (library errors are one
+line on stderr, exit status 2; an interrupted render exits 130 and writes nothing). Frame counts are
+the scene's (or ``--frames N``). Failures are injected by replacing the EXR and video writers the
+renderer calls with ones that raise after a few frames.
 """
 
 from __future__ import annotations

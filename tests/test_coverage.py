@@ -202,7 +202,7 @@ def test_rect_fractional_by_hand():
 
 
 def test_integer_rect_is_exact_roi():
-    # DESIGN.md: an ROI x, y, width, height is frame[y:y+height, x:x+width]
+    # docs/design.md, "Conventions": an ROI x, y, width, height is frame[y:y+height, x:x+width]
     x, y, w, h = 3, 2, 5, 4
     full = shape_coverage(Rect(x=x, y=y, width=w, height=h), height=10, width=12).to_full(10, 12)
     expected = np.zeros((10, 12), np.float32)

@@ -1,8 +1,8 @@
 """The timing diagram (flickervideo.report.diagram) and ``flickervideo plot``.
 
 Where the expected values come from: the exposure window of row r of frame k is
-[start + k / fps + r * line_time, ... + exposure] (``DESIGN.md`` "Exposure placement"), so the
-bars of the lower panel must start there and be ``exposure_ms`` long (the axis is in ms); the
+[start + k / fps + r * line_time, ... + exposure] (``docs/design.md``, "Rolling-shutter windows"),
+so the bars of the lower panel must start there and be ``exposure_ms`` long (the axis is in ms); the
 rows drawn are ``rows`` evenly spaced rows from the top to the bottom one; the panels are one
 per light (plus the background when it flickers) and the timing panel. PNG files begin with the
 8-byte signature of the PNG specification. Errors are those the module documents (frames >= 1,

@@ -9,8 +9,8 @@ Where the expected values come from:
   ``notes`` and rois.json's ``notes``, and ``measure`` on the render repeats it first
   (``render: ...``). More frames than the scene's continue its video (its lights are defined at
   all times): the extra frames' exact ROI means are the light's integral over their windows,
-  row r of frame k exposed over [start + k / fps + r line_time, ... + exposure] (``DESIGN.md``
-  "Exposure placement"), in au = level x ms;
+  row r of frame k exposed over [start + k / fps + r line_time, ... + exposure] (``docs/design.md``,
+  "Rolling-shutter windows"), in au = level x ms;
 - shipped scenes: ``flickervideo/scenes/*.yaml``, each described by the first sentence of its
   leading comment (the files have no ``description:`` key);
 - the timing diagram starts at the first measured frame (``measure.start_frame``) or at the

@@ -11,11 +11,13 @@ Where the expected numbers come from:
   single light, which may differ in the last bit; there the tolerance is 1e-15 x (the light's
   maximum) x (|t1 - t0| + 2 periods), the size of a one-ulp change of those constants. The AC
   maximum (sin(pi c) for c > 0.5) likewise comes from ``np.sin`` against ``math.sin``: 1e-15.
-- **independent quadrature**: ``_reference_waveforms.quad_integral`` (the DESIGN.md waveform in
-  plain ``math``, integrated with ``scipy.integrate.quad`` between the kinks it derives itself),
-  for a few elements of each batch, with test_light_exact's tolerance.
-- **the rules of DESIGN.md and the constructors' docstrings** for what each element must obey;
-  ``ParameterError.of`` (errors.py) for the errors, whose ``param`` names the parameter.
+- **independent quadrature**: ``_reference_waveforms.quad_integral`` (the waveform of
+  ``docs/design.md``, "Light models", in plain ``math``, integrated with ``scipy.integrate.quad``
+  between the kinks it derives itself), for a few elements of each batch, with test_light_exact's
+  tolerance.
+- **the rules of ``docs/design.md``, "Light models", and the constructors' docstrings** for what
+  each element must obey; ``ParameterError.of`` (errors.py) for the errors, whose ``param`` names
+  the parameter.
 - **the code before batches existed** (commit a4b989b, run on 2024-06-11) for the digest of the
   single lights' outputs, which proves them unchanged bit for bit.
 """
@@ -210,7 +212,8 @@ def test_batch_value_equals_single_lights(name):
 
 
 def test_subnormal_and_zero_hlc_elements_are_steps():
-    """DESIGN: hlc = 0 is the step; below 1e-300 a single light takes the step too."""
+    """``docs/design.md``, "PWM": hlc = 0 is the step; below 1e-300 a single light takes the step
+    too."""
     t0, t1 = _windows(np.random.default_rng(5), 1, 200, 1 / 90)
     step = PWM(frequency_hz=90.0, duty_cycle=0.3, offset=0.1, phase_deg=20.0)
     for edge in ("linear", "rc"):
@@ -236,7 +239,7 @@ def test_subnormal_and_zero_hlc_elements_are_steps():
 # -- (b) against the independent quadrature -----------------------------------------------------
 @pytest.mark.parametrize("name", CASE_NAMES)
 def test_batch_elements_match_quadrature(name):
-    """Elements 0, 3 and the last against scipy.integrate.quad of the DESIGN.md waveform.
+    """Elements 0, 3 and the last against scipy.integrate.quad of the reference waveform.
 
     Tolerance as test_light_exact: 1e-10 relative, plus 1e-12 x (max level) x (1 + |t0| + |t1|)
     for the float64 rounding of f t, plus 10 x quad's own error estimate.
@@ -590,8 +593,8 @@ def test_batch_equality_hash_and_pickle():
     st.sampled_from(["pwm-step", "pwm-linear", "pwm-rc", "ac-half-leading"]),
 )
 def test_whole_periods_and_additivity(seed, name):
-    """Per element, int over k whole periods = k T mean() (DESIGN eq. 4) and
-    int_a^b + int_b^c = int_a^c; tolerances as test_light_properties (1e-11 relative, and
+    """Per element, int over k whole periods = k T mean() (``docs/design.md``, "Light models":
+    eq. 4) and int_a^b + int_b^c = int_a^c; tolerances as test_light_properties (1e-11 relative, and
     1e-12 x max x (1 + sum |t|) for the float64 rounding of f t)."""
     rng = np.random.default_rng(seed)
     batch, _, _ = _case(name, rng, 5)

@@ -28,7 +28,8 @@ def _close(got, want, scale=1.0):
 
 
 def test_constant_integral_is_level_times_duration():
-    """L = level: int_{t0}^{t1} = level (t1 - t0); the DESIGN example, level 1 for 11 ms."""
+    """L = level: int_{t0}^{t1} = level (t1 - t0); the example of ``docs/design.md``, "Conventions",
+    level 1 for 11 ms."""
     c = Constant(0.7)
     assert float(c.integral(-1.0, 2.0)) == pytest.approx(2.1, rel=1e-15)
     assert float(c.integral(2.0, -1.0)) == pytest.approx(-2.1, rel=1e-15)

@@ -3,7 +3,7 @@
 STYLE item 7: messages name the parameter, the value and what is allowed
 (``duty_cycle must be in (0, 1), got 1.2``); item 3: choices by name list the valid names
 (``edge 'square' is invalid, it must be one of ('step', 'linear', 'rc')``). The allowed ranges
-come from DESIGN.md "Light models (exact)" and the constructors' docstrings.
+come from ``docs/design.md``, "Light models" and the constructors' docstrings.
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ def _pwm(**kw):
         ({"edge": "rc", "hlc": -0.01}, "hlc must be >= 0, got -0.01"),
         ({"edge": "rc", "hlc": NAN}, "hlc must be a finite number, got nan"),
         ({"edge": "linear", "hlc": INF}, "hlc must be a finite number, got inf"),
-        # DESIGN: linear edges need 2H <= D and D + 2H <= 1
+        # docs/design.md, "PWM": linear edges need 2H <= D and D + 2H <= 1
         (
             {"edge": "linear", "hlc": 0.2},
             "hlc must be <= min(duty_cycle, 1 - duty_cycle) / 2 = 0.15",
@@ -111,8 +111,8 @@ def test_pwm_errors(kwargs, message):
     ],
 )
 def test_linear_hlc_that_just_fits_is_accepted(duty, hlc):
-    """DESIGN: linear edges require 2H <= D and D + 2H <= 1, both inclusive. The ramps then
-    meet exactly and the mean is still D."""
+    """``docs/design.md``, "PWM": linear edges require 2H <= D and D + 2H <= 1, both inclusive. The
+    ramps then meet exactly and the mean is still D."""
     light = _pwm(duty_cycle=duty, edge="linear", hlc=hlc)
     assert light.mean() == pytest.approx(duty, rel=1e-14)
 

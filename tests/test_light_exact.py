@@ -1,9 +1,9 @@
 """Closed-form integrals and values of every light against an independent brute force.
 
-The expected numbers come from ``_reference_waveforms``: each waveform written from DESIGN.md
-with plain ``math`` and integrated with ``scipy.integrate.quad`` (adaptive Gauss-Kronrod)
-piecewise between the kinks the reference derives itself. Nothing here reuses the package's
-``_w``/``_W``.
+The expected numbers come from ``_reference_waveforms``: each waveform written from
+``docs/design.md``, "Light models", with plain ``math`` and integrated with ``scipy.integrate.quad``
+(adaptive Gauss-Kronrod) piecewise between the kinks the reference derives itself. Nothing here
+reuses the package's ``_w``/``_W``.
 
 Tolerance: relative 1e-10, plus an absolute floor of 1e-12 x (max level) x (1 + |t0| + |t1|) s:
 float64 rounding of f t alone shifts a window end by about eps |t| seconds, in the package and in
@@ -81,7 +81,7 @@ def _windows(name: str, ref: Ref) -> list[tuple[float, float]]:
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_integral_matches_piecewise_quadrature(name):
-    """integral(t0, t1) equals scipy.integrate.quad of the DESIGN.md waveform, window by window."""
+    """integral(t0, t1) equals scipy.integrate.quad of the reference waveform, window by window."""
     spec = CASES[name]
     light, ref = from_dict(spec), reference(spec)
     lmax = _level_bound(ref, time_scale(ref))
@@ -101,7 +101,7 @@ def test_integral_matches_piecewise_quadrature(name):
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_value_matches_reference_away_from_jumps(name):
-    """value(t) equals the DESIGN.md waveform wherever t is not within 1e-9 periods of a jump."""
+    """value(t) equals the reference waveform wherever t is not within 1e-9 periods of a jump."""
     spec = CASES[name]
     light, ref = from_dict(spec), reference(spec)
     T = time_scale(ref)
@@ -226,7 +226,7 @@ def test_reference_closed_form_means():
 def test_value_is_right_continuous_at_exact_edges():
     """Light.value docstring: right-continuous at jumps. At 128 Hz, D = 1/4, the edges
     n/128 and (n + 1/4)/128 are exact in binary: on from each n/128, off from (n + 1/4)/128.
-    DESIGN: "At phase 0 a PWM drive switches on at t = 0"."""
+    ``docs/design.md``, "Conventions": "at phase 0 a PWM drive switches on at t = 0"."""
     from flickervideo.light import PWM
 
     light = PWM(frequency_hz=128, duty_cycle=0.25, offset=0.5, contrast=2.0)

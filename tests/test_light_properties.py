@@ -3,10 +3,12 @@
 - additivity: int_a^b + int_b^c = int_a^c (any order of a, b, c);
 - orientation: integral(t1, t0) == -integral(t0, t1), exactly (the closed forms are antisymmetric
   in floating point: every step is a difference or a negation);
-- whole periods: int_{t0}^{t0 + kT} L = k T mean() (DESIGN eq. 4);
+- whole periods: int_{t0}^{t0 + kT} L = k T mean() (``docs/design.md``, "Light models": eq. 4);
 - periodicity: shifting a window by whole periods keeps its integral, and the level;
-- phase: L with phase phi at t equals L with phase 0 at t - phi / (360 f) (DESIGN "Phase");
-- hlc -> 0: linear and rc edges approach the step within O(hlc) (DESIGN: hlc = 0 is the step);
+- phase: L with phase phi at t equals L with phase 0 at t - phi / (360 f) (``docs/design.md``,
+  "Conventions");
+- hlc -> 0: linear and rc edges approach the step within O(hlc) (``docs/design.md``, "PWM": hlc = 0
+  is the step);
 - random lights against the independent quadrature of ``_reference_waveforms``.
 
 Absolute tolerances scale with 1e-12 x (offset + contrast) x (1 + sum |t|) s: float64 rounding of
@@ -149,7 +151,8 @@ def test_orientation_is_exact(light, t0, t1):
 @FAST
 @given(periodic, times, st.integers(0, 500))
 def test_whole_periods_give_mean_times_duration(light, t0, k):
-    """DESIGN eq. 4: k whole periods integrate to k T mean(), wherever they start."""
+    """``docs/design.md``, "Light models" (eq. 4): k whole periods integrate to k T mean(), wherever
+    they start."""
     T = light.period_s
     t1 = t0 + k * T
     assert float(light.integral(t0, t1)) == pytest.approx(
@@ -176,7 +179,8 @@ def test_periodicity(light, t0, dur, k):
 
 
 def _fundamental_unit_hz(light) -> float:
-    """The f of DESIGN's phase convention: the PWM or table frequency, the mains frequency."""
+    """The f of the phase convention (``docs/design.md``, "Conventions"): the PWM or table
+    frequency, the mains frequency."""
     if isinstance(light, RectifiedAC):
         return light.mains_hz
     return 1.0 / light.period_s
@@ -185,7 +189,8 @@ def _fundamental_unit_hz(light) -> float:
 @FAST
 @given(periodic, phases, times, st.floats(0.0, 0.1))
 def test_phase_shift_translates(light, phi, t0, dur):
-    """L_phi(t) = L_0(t - phi / (360 f)): DESIGN u = frac(f t - phase / 360)."""
+    """L_phi(t) = L_0(t - phi / (360 f)): u = frac(f t - phase / 360), ``docs/design.md``,
+    "Conventions"."""
     f = _fundamental_unit_hz(light)
     base = dataclasses.replace(light, phase_deg=0.0)
     shifted = dataclasses.replace(light, phase_deg=phi)

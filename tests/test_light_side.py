@@ -40,8 +40,9 @@ def test_percent_flicker_step_pwm():
 
 
 def test_percent_flicker_rc_edges():
-    """RC edge steady state (DESIGN.md): vD = 1 - (1 - v0) b, v0 = vD a with b = exp(-D/tau_u),
-    a = exp(-(1 - D)/tau_u), so vD = (1 - b) / (1 - a b), v0 = a vD; tau_u = H / ln 2."""
+    """RC edge steady state (``docs/design.md``, "PWM"): vD = 1 - (1 - v0) b, v0 = vD a with
+    b = exp(-D/tau_u), a = exp(-(1 - D)/tau_u), so vD = (1 - b) / (1 - a b), v0 = a vD;
+    tau_u = H / ln 2."""
     D, H = 0.5, 0.2
     tau = H / math.log(2)
     a, b = math.exp(-(1 - D) / tau), math.exp(-D / tau)

@@ -1,6 +1,6 @@
 """mean, minimum, maximum, period_s, fundamental_hz, breakpoints and to_dict of every light.
 
-Expected values are closed forms from DESIGN.md "Light models (exact)" (stated per test), the
+Expected values are closed forms from ``docs/design.md``, "Light models" (stated per test), the
 steady-state levels of the independent RC reference in ``_reference_waveforms``, or the kink
 sets that reference derives from the definitions.
 """
@@ -41,7 +41,8 @@ from flickervideo.light import (
 )
 @pytest.mark.parametrize("duty", [0.2, 0.5, 0.8])
 def test_pwm_mean_is_offset_plus_contrast_duty(edge, hlc, duty):
-    """DESIGN/pwm docstring: every edge keeps the time average offset + contrast D."""
+    """``docs/design.md``, "PWM", and the pwm docstring: every edge keeps the time average offset +
+    contrast D."""
     light = PWM(
         frequency_hz=90,
         duty_cycle=duty,
@@ -125,8 +126,9 @@ def test_schedule_and_blink_means_are_long_run_averages():
 
 @pytest.mark.parametrize(("duty", "hlc"), [(0.25, 0.1), (0.8, 0.5), (0.5, 0.01), (0.3, 1.5)])
 def test_rc_extremes_are_steady_state_levels(duty, hlc):
-    """DESIGN: the rc waveform is lowest at u = 0 (v0) and highest at u = D (vD); the reference
-    finds v0, vD by iterating the low-pass's one-period map, not from a closed form."""
+    """``docs/design.md``, "PWM": the rc waveform is lowest at u = 0 (v0) and highest at u = D (vD);
+    the reference finds v0, vD by iterating the low-pass's one-period map, not from a closed
+    form."""
     v0, vd = ref_rc_steady_state(duty, hlc / math.log(2.0))
     light = PWM(frequency_hz=90, duty_cycle=duty, edge="rc", hlc=hlc, offset=0.2, contrast=1.5)
     assert light.minimum() == pytest.approx(0.2 + 1.5 * v0, rel=1e-12, abs=1e-15)
@@ -138,7 +140,7 @@ def test_rc_extremes_are_steady_state_levels(duty, hlc):
 
 @pytest.mark.parametrize("edge,hlc", [("step", 0.0), ("linear", 0.1)])
 def test_pwm_step_and_linear_extremes(edge, hlc):
-    """Both reach 0 and 1 (DESIGN): minimum offset, maximum offset + contrast."""
+    """Both reach 0 and 1 (``docs/design.md``, "PWM"): minimum offset, maximum offset + contrast."""
     light = PWM(frequency_hz=90, duty_cycle=0.4, edge=edge, hlc=hlc, offset=0.2, contrast=1.5)
     assert (light.minimum(), light.maximum()) == (0.2, pytest.approx(1.7, rel=1e-15))
 
@@ -192,7 +194,7 @@ _PWM90 = PWM(frequency_hz=90, duty_cycle=0.3)
     [
         (_PWM90, 1 / 90),
         (PWM(frequency_hz=90, duty_cycle=0.3, edge="rc", hlc=0.2, phase_deg=50), 1 / 90),
-        # DESIGN: full wave |sin| flickers at 2 f; half wave at f
+        # docs/design.md, "Rectified AC": full wave |sin| flickers at 2 f; half wave at f
         (RectifiedAC(mains_hz=50), 1 / 100),
         (RectifiedAC(mains_hz=60, dimming="leading", dimming_cycle=0.4), 1 / 120),
         (RectifiedAC(mains_hz=50, rectification="half"), 1 / 50),
@@ -223,7 +225,7 @@ def test_period_and_fundamental(light, period):
 
 
 def test_full_wave_fundamental_is_twice_mains():
-    """DESIGN: full-wave rectified AC flickers at 2 x mains_hz."""
+    """``docs/design.md``, "Rectified AC": full-wave rectified AC flickers at 2 x mains_hz."""
     assert RectifiedAC(mains_hz=50).fundamental_hz == pytest.approx(100.0, rel=1e-15)
     assert RectifiedAC(mains_hz=60, rectification="half").fundamental_hz == pytest.approx(60.0)
 
@@ -264,9 +266,9 @@ def _covered(xs, ys, tol):
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_breakpoints_match_reference_kinks(name):
-    """breakpoints(a, b) is the set of kinks the reference derives from DESIGN.md: edges (0, D;
-    linear also 2H, D + 2H), AC zero crossings, cuts and crests, tabulated samples, schedule
-    changes, blink envelope edges; sorted and inside [a, b]."""
+    """breakpoints(a, b) is the set of kinks the reference derives from ``docs/design.md``, "Light
+    models": edges (0, D; linear also 2H, D + 2H), AC zero crossings, cuts and crests, tabulated
+    samples, schedule changes, blink envelope edges; sorted and inside [a, b]."""
     light, ref = from_dict(CASES[name]), reference(CASES[name])
     T = time_scale(ref)
     for a in (-0.3137, 0.00123, 0.6543, 2.5):

@@ -1,10 +1,10 @@
 """Tabulated (measured) waveforms: construction, CSV reading, wrap-around and rescaling.
 
 Expected numbers are hand closed forms of piecewise linear shapes (triangle and trapezoid areas,
-linear interpolation), stated per test. DESIGN: "tabulated (a measured periodic waveform,
-piecewise linear)"; Tabulated docstring: the first sample falls on t = 0 at phase 0, a cycle
-longer than the samples' span wraps linearly to the first sample, frequency_hz scales the time
-axis.
+linear interpolation), stated per test. ``docs/design.md``, "Constant, tabulated and combined
+lights" (a measured periodic waveform, piecewise linear); Tabulated docstring: the first sample
+falls on t = 0 at phase 0, a cycle longer than the samples' span wraps linearly to the first sample,
+frequency_hz scales the time axis.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Where the expected values come from:
 
-- the metrics by hand from the P2020 definitions (``DESIGN.md`` "Metrics"; the seed paper's
+- the metrics by hand from the P2020 definitions (``docs/design.md``, "Metrics"; the seed paper's
   eqs. 1-3): FMI = (max - min) / (max + min) over the measured frames, FDI = fraction of frames
   with (X - X_ref,off) / X_ref,off >= threshold, MMP = fraction with |X - X_ref,on| <= delta
   X_ref,on, X_ref,on the segment mean unless given; written out with numpy here, not with

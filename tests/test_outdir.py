@@ -1,7 +1,7 @@
 """Tests of output folders that appear whole or not at all, and of the JSON provenance writer.
 
-Expected behaviour comes from the docstring of flickervideo/io/outdir.py and DESIGN.md
-("Files appear whole or not at all"): an earlier output (its record names the kind, and it holds
+Expected behaviour comes from the docstring of flickervideo/io/outdir.py and ``docs/design.md``,
+"Safety" (outputs whole or not at all): an earlier output (its record names the kind, and it holds
 only the kind's files) is replaced, a folder of anything else is refused unless ``overwrite``, a
 failure leaves the target as it was and no temporary folder behind.
 """

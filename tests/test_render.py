@@ -2,14 +2,14 @@
 
 Where the expected values come from:
 
-- pixel values: ``DESIGN.md`` "Exposure placement" and "Signal units": row r of frame k is
-  exposed over [start + k / fps + r * line_time, ... + exposure] and a pixel wholly inside a
-  light holds 1000 x the integral of the light over that window (level x ms). The window is
-  computed here from that formula, and the integral twice: by the light's own ``integral`` (for
-  every row) and independently by ``scipy.integrate.quad`` of the reference waveforms of
-  ``tests/_reference_waveforms.py`` (written from DESIGN.md, not calling the package), between
-  their kinks, for a few pixels. Pixels are float32, so the tolerance is float32 rounding,
-  rtol = 2**-23 (two half-ulps);
+- pixel values: ``docs/design.md``, "Rolling-shutter windows" and ``docs/design.md``,
+  "Conventions" (signal units): row r of frame k is exposed over [start + k / fps + r * line_time,
+  ... + exposure] and a pixel wholly inside a light holds 1000 x the integral of the light over that
+  window (level x ms). The window is computed here from that formula, and the integral twice: by the
+  light's own ``integral`` (for every row) and independently by ``scipy.integrate.quad`` of the
+  reference waveforms of ``tests/_reference_waveforms.py`` (written from ``docs/design.md``, "Light
+  models", not calling the package), between their kinks, for a few pixels. Pixels are float32,
+  so the tolerance is float32 rounding, rtol = 2**-23 (two half-ulps);
 - coverage and painter's order: a pixel's weight is the area of the shape inside it (worked out
   by hand for axis-aligned rects, pixel (r, c) = [c, c + 1) x [r, r + 1)); later shapes cover
   earlier ones with the "over" operator (``flickervideo.coverage`` docstring), the background

@@ -15,9 +15,9 @@ Where the expected values come from:
   (``spectral/spd.py``'s docstring), whose absolute scale cancels in the ratios it is used for;
   h and c are the exact SI 2019 values;
 - the light's integral over row r's window of frame k, [start + k / fps + r line_time +
-  offset_e, ... + exposure_e] (DESIGN "Exposure placement"), in closed form for a step PWM
-  written here: the drive is on for frac(f t - phase / 360) < D, so the on-time up to x = f t -
-  phase / 360 is (floor(x) D + min(frac(x), D)) / f;
+  offset_e, ... + exposure_e] (``docs/design.md``, "Rolling-shutter windows"), in closed form for a
+  step PWM written here: the drive is on for frac(f t - phase / 360) < D, so the on-time up to
+  x = f t - phase / 360 is (floor(x) D + min(frac(x), D)) / f;
 - the pixel chain with ``noise: false`` (``sensor/pixel.py`` docstring, "noise = False turns
   every random term off"): DN = clip(rint(min(e + dark, full_well) / gain) + black, 0,
   2^bits - 1), dark = rate x exposure x 2^((T - 25) / doubling); the package computes in
@@ -35,8 +35,9 @@ Where the expected values come from:
   tile the interpolation is bilinear: R at a G site on an R row is the mean of its two R
   neighbours, at a B site the mean of its four diagonal R neighbours); ``Y`` is
   ``render._luminance``'s rule (C if present, else Rec. 709 weights of R, G, B, else the mean);
-- randomness: DESIGN "Randomness" (generators derived per frame from the seed, so any frame can
-  be rendered alone) and the schema's ``sensor.seed`` ("default: the scene's seed");
+- randomness: ``docs/design.md``, "Reproducibility" (generators keyed by seed, frame and
+  exposure, so any frame can be rendered alone) and the schema's ``sensor.seed`` ("default: the
+  scene's seed");
 - MP4: H.264 (libx264, crf 18, yuv420p, BT.709 limited range) decoded with PyAV. The stored
   luma Y' is compared with the BT.709 limited-range luma of ``PhysicalImaging.display``,
   16 + 219 (0.2126 R + 0.7152 G + 0.0722 B) / 255, within 3 codes two pixels inside the patches

@@ -9,9 +9,9 @@ Where the expected values come from:
 - messages: the forms documented in ``flickervideo.scene.load`` and ``STYLE.md`` item 7
   (``file:line: key.path: message``, ``duty_cycle: must be in (0, 1), got 1.2``, "did you mean";
   the kinds of ``flickervideo.light.registry.KINDS``);
-- timing limits: ``DESIGN.md`` "Exposure placement": a row's exposure must end before the next
-  frame's begins (exposure <= 1 / fps), and the readout of all rows, height x line time, must fit
-  in the frame period;
+- timing limits: ``docs/design.md``, "Rolling-shutter windows": a row's exposure must end before the
+  next frame's begins (exposure <= 1 / fps), and the readout of all rows, height x line time, must
+  fit in the frame period;
 - derived line time: the schema's documentation of ``camera.line_time_us``,
   1e6 / (fps (height + vblank_rows)) us, vblank_rows defaulting to 45;
 - default ROIs: the inner 60 % of each light (``rois`` documentation), worked out by hand for

@@ -9,10 +9,10 @@ Where the expected values come from:
   0.5 %, DSNU 1 e-, no row noise, noise on, a 12-bit ADC at 2.5 e-/DN with a 64 DN black level;
   f/2, T = 0.9; HDR sensitivity 1, the sensor's full well, sequential, no gap, alpha merge from
   0.8 to 0.95 of saturation; spectrum D65), so a changed default is caught;
-- exposure placement: ``DESIGN.md`` "Exposure placement" (row r of frame k, exposure e starts at
-  start + k / fps + r line_time + offset_e) and ``flickervideo.sensor.hdr``'s definition of the
-  timings: sequential offset_e = offset_{e-1} + exposure_{e-1} + gap, simultaneous offset_e = 0,
-  explicit offsets as given; an exposure must end within the frame period (1 / fps);
+- exposure placement: ``docs/design.md``, "Rolling-shutter windows" (row r of frame k, exposure e
+  starts at start + k / fps + r line_time + offset_e) and ``flickervideo.sensor.hdr``'s definition
+  of the timings: sequential offset_e = offset_{e-1} + exposure_{e-1} + gap, simultaneous
+  offset_e = 0, explicit offsets as given; an exposure must end within the frame period (1 / fps);
 - spectra, computed here independently of the package: Planck's law for ``{cct_k: T}``, with
   the second radiation constant c2 = 1.4388e-2 m K of CIE 15:2004 (the value colour-science's
   ``sd_blackbody`` uses; CODATA's hc/k = 1.438777e-2 shifts the normalised curve by 7e-5); the

@@ -10,7 +10,7 @@ Where the expected values come from:
   100 Hz, a 7 ms exposure shows bands, 10 ms integrates one whole period in every row so the
   bands vanish), traffic_light (the red lamp is lit for the first 3 s, then shows only a faint
   level, 0.04);
-- exposure windows from ``DESIGN.md`` "Exposure placement" (row r of frame k starts at
+- exposure windows from ``docs/design.md``, "Rolling-shutter windows" (row r of frame k starts at
   start + k / fps + r * line_time); the whole-period integral of |sin| by hand, 2 / pi per unit
   time, so a 10 ms window of offset 0.05 + |sin| gives 1000 x 0.01 x (0.05 + 2 / pi) au;
 - the duty-cycle mean of a PWM light (offset + contrast x D; an RC edge keeps the drive's

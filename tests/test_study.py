@@ -5,8 +5,8 @@ Where the expected numbers come from:
 - the grid and the levels: the seed paper's Table 2 (70, 89, 241, 415 Hz x 10, 50, 90 % x 5 and
   11 ms = 24 configurations; RC edges with HLC 0.001; off 0.25 au, on 0.75 au);
 - the time series: an independent computation, 1000 x the integral over
-  [k/30, k/30 + E] of the RC-edged PWM level, with the level written here from DESIGN.md's RC
-  formulas (steady-state v0, vD solved by hand) and integrated numerically with
+  [k/30, k/30 + E] of the RC-edged PWM level, with the level written here from the RC formulas of
+  ``docs/design.md``, "PWM" (steady-state v0, vD solved by hand) and integrated numerically with
   ``scipy.integrate.quad`` piece by piece between the drive's edges;
 - 70 / 30 = 7 / 3, so the exposure phase k * 7/3 mod 1 takes 3 values: the series repeats with
   period 3;
@@ -43,7 +43,7 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def _rc_level(t: float, f: float, D: float, H: float, offset: float, contrast: float) -> float:
-    """DESIGN.md's RC edge: tau_u = H / ln 2 (periods); on the drive's on-part
+    """The RC edge of ``docs/design.md``, "PWM": tau_u = H / ln 2 (periods); on the drive's on-part
     w = 1 - (1 - v0) exp(-u / tau_u), on the off-part w = vD exp(-(u - D) / tau_u). The periodic
     steady state solves vD = 1 - (1 - v0) b, v0 = vD a (b = exp(-D/tau_u),
     a = exp(-(1 - D)/tau_u)): vD = (1 - b) / (1 - a b), v0 = a vD."""

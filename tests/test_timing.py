@@ -1,9 +1,9 @@
 """Tests of the exposure timing (flickervideo.timing.ExposureTiming).
 
-Expected values come from DESIGN.md, "Exposure placement": row r of frame k, exposure e starts at
-start + k/fps + r * line_time + offset_e and lasts exposure_e. The tests evaluate that formula
-directly with explicit Python loops (an independent transcription), and check the error rules
-of the class docstring (an exposure may not run into the next frame).
+Expected values come from ``docs/design.md``, "Rolling-shutter windows": row r of frame k, exposure
+e starts at start + k/fps + r * line_time + offset_e and lasts exposure_e. The tests evaluate that
+formula directly with explicit Python loops (an independent transcription), and check the error
+rules of the class docstring (an exposure may not run into the next frame).
 """
 
 from __future__ import annotations
@@ -169,8 +169,9 @@ def test_bad_indices_are_refused(frames, rows, message):
 
 
 def test_negative_row_indices_are_refused():
-    # rows are indexed 0 .. R-1 (DESIGN.md); the count form already refuses a negative value
-    # ("rows must be >= 0"), and an index array must not silently place a row before row 0
+    # rows are indexed 0 .. R-1 (docs/design.md, "Conventions"); the count form already refuses a
+    # negative value ("rows must be >= 0"), and an index array must not silently place a row before
+    # row 0
     timing = ExposureTiming(fps=30.0, exposures_s=(0.005,), line_time_s=1e-5)
     with pytest.raises(ParameterError, match=r"rows"):
         timing.windows(2, np.array([-1, 0]))

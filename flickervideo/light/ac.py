@@ -1,9 +1,9 @@
 """Rectified-AC light (mains-driven lamps), full or half wave, with phase-cut dimming.
 
 Exports :class:`RectifiedAC`, :data:`RECTIFICATIONS` and :data:`DIMMINGS`. The model is the seed
-paper's AC model (Table 1, Fig. 2) as ``DESIGN.md`` fixes it: theta = 2 pi (f t - phase_deg / 360);
-full wave w = |sin theta| (it flickers at 2 f), half wave w = max(sin theta, 0) (at f).
-Leading-edge (phase-cut) dimming sets w = 0 for the first fraction c of each half cycle,
+paper's AC model (Table 1, Fig. 2) as ``docs/design.md``, "Rectified AC" states it: theta = 2 pi (f
+t - phase_deg / 360); full wave w = |sin theta| (it flickers at 2 f), half wave w = max(sin theta,
+0) (at f). Leading-edge (phase-cut) dimming sets w = 0 for the first fraction c of each half cycle,
 trailing-edge dimming for the last fraction c. The antiderivative of sin is closed form, so the
 integral is exact.
 

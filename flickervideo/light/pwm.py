@@ -1,7 +1,7 @@
 """Pulse-width-modulated light with step, linear or RC (capacitance-loading) edges.
 
-Exports :class:`PWM` and :data:`EDGES`. The model is the seed paper's PWM model (Table 1) as the
-project's ``DESIGN.md`` fixes it. The drive is on for u in [0, D) of each period
+Exports :class:`PWM` and :data:`EDGES`. The model is the seed paper's PWM model (Table 1) as
+``docs/design.md``, "PWM" states it. The drive is on for u in [0, D) of each period
 (u = frac(f t - phase_deg / 360)); the unit waveform w is
 
 - *step*: w = drive;
@@ -130,7 +130,8 @@ class PWM(ArrayFieldsEq, PeriodicLight):
                 f"hlc must be 0 for edge 'step', got {show(self.hlc)}; "
                 "use edge 'linear' or 'rc' for edges with a half-load cycle"
             )
-        if edge == "linear" and (2 * h > d or d + 2 * h > 1):  # DESIGN: 2H <= D, D + 2H <= 1
+        # docs/design.md, "PWM": 2H <= D, D + 2H <= 1
+        if edge == "linear" and (2 * h > d or d + 2 * h > 1):
             raise ParameterError(
                 f"hlc must be <= min(duty_cycle, 1 - duty_cycle) / 2 = {min(d, 1 - d) / 2:g} "
                 f"for linear edges (both ramps must fit in the period), got {show(self.hlc)}"
@@ -204,7 +205,7 @@ class PWM(ArrayFieldsEq, PeriodicLight):
             "phase_deg": check_finite("phase_deg", self.phase_deg),
         }
         shape = broadcast_params(params)
-        if edge == "linear":  # DESIGN: 2H <= D, D + 2H <= 1
+        if edge == "linear":  # docs/design.md, "PWM": 2H <= D, D + 2H <= 1
             dd, hh = np.broadcast_arrays(d, h)
             refuse_elements(
                 "hlc",

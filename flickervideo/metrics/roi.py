@@ -2,9 +2,9 @@
 
 Exports :class:`ROI`, :func:`check_rois`, :func:`region_stats` (and :class:`RegionStats`, the
 same for many frames), :func:`roi_stats` and :class:`ROISeries`. An ROI is the
-integer rectangle ``frame[y:y+height, x:x+width]`` (``DESIGN.md`` conventions: x is the column of
-the left edge, y the row of the top edge). The P2020 chart protocol measures a light by the mean
-of its ROI in every frame; the maximum is kept too, to flag saturation.
+integer rectangle ``frame[y:y+height, x:x+width]`` (``docs/design.md``, "Conventions": x is the
+column of the left edge, y the row of the top edge). The P2020 chart protocol measures a light by
+the mean of its ROI in every frame; the maximum is kept too, to flag saturation.
 """
 
 from __future__ import annotations

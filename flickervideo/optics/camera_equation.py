@@ -1,7 +1,7 @@
 """Channel weights: electrons per second per pixel per unit light level, by the camera equation.
 
 Exports :func:`channel_weights`, the once-per-run table weight[source, channel] of the renderer
-(DESIGN: "spectra x CFA x QE -> weight[source, channel]").
+(``docs/design.md``, "Camera equation": spectra x CFA x QE -> weight[source, channel kind]).
 
 Model
 -----

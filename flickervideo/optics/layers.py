@@ -1,7 +1,7 @@
 """Painter's-order layer weights of opaque shapes over a background, and the optics blur.
 
-Exports :class:`Layers` and :func:`layer_weights`: the masks of ``DESIGN.md``'s data flow
-("coverage masks (+ optics blur) -> mask[source, row, col]", once per run). The renderer
+Exports :class:`Layers` and :func:`layer_weights`: the masks of ``docs/design.md``, "Coverage and
+blur" (each source's weight over its bounding box, once per run). The renderer
 composes a frame as
 
     frame[r, c] = sum_s H_s[r] * weight_s[r, c] + H_bg[r] * background[r, c]

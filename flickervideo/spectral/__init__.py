@@ -1,7 +1,7 @@
 """Spectra, colour filters, quantum efficiency and channel weights (the spectral stage).
 
 The renderer calls this stage once per run: spectra x filters x QE -> weight[source, channel],
-electrons per second per pixel per unit light level (DESIGN, "Data flows one way").
+electrons per second per pixel per unit light level (``docs/design.md``, "Camera equation").
 
 - :data:`WAVELENGTHS_NM`, :func:`integrate`: the common grid 380-780 nm in 1 nm steps and the
   trapezoidal integral over it (:mod:`~flickervideo.spectral.grid`);
