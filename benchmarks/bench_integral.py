@@ -8,9 +8,10 @@ straightforward scalar per-window implementation run in the same process:
   one window at a time in a Python loop;
 - for the composite kinds: the package's own ``integral`` called once per window.
 
-The issue's target: <= 25 ns per integral for RC-edged PWM on one core. The process is pinned
-to one CPU where the OS allows it. Each figure is the best of several repeats (shared, noisy
-machines: the minimum is the least disturbed run). ``--check`` exits 1 when the target is missed.
+The target (README, "Benchmarks"): <= 25 ns per integral for RC-edged PWM on one core. The process
+is pinned to one CPU where the OS allows it. Each figure is the best of several repeats (shared,
+noisy machines: the minimum is the least disturbed run). ``--check`` exits 1 when the target is
+missed.
 
 Usage: python benchmarks/bench_integral.py [--repeats N] [--scalar-windows N] [--check]
 """

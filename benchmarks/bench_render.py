@@ -13,8 +13,8 @@ Measures, each in a fresh child process so peak memory is that run's alone:
    frame count;
 4. the MP4-only frame rate (display video only, no EXR).
 
-Targets (issue 11): the all-core render <= 1.15 x the all-core EXR-write floor; peak memory
-<= 1 GB and independent of the frame count. The single-core figures are printed beside them.
+Targets (README, "Benchmarks"): the all-core render <= 1.15 x the all-core EXR-write floor; peak
+memory <= 1 GB and independent of the frame count. The single-core figures are printed beside them.
 Shared machines are noisy: every figure comes from one run in the same process tree, back to
 back; rerun to see the spread.
 

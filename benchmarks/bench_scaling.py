@@ -15,8 +15,8 @@ and two probes against their targets: 4K with 1000 lights (<= 2 GB) and 10,000 l
 1080p with their default ROIs (<= 1 GB). It prints a table, the log-log slope of time along
 each axis (1: linear), and writes the log-log plot to ``docs/scaling.png`` (``--plot``).
 
-Targets (issue 11): time linear in (covered pixels + lights x rows) and in frames; memory flat
-in frames and configurations; the two probes within their budgets.
+Targets (README, "Benchmarks"): time linear in (covered pixels + lights x rows) and in frames;
+memory flat in frames and configurations; the two probes within their budgets.
 
 Usage: python benchmarks/bench_scaling.py [--quick] [--plot docs/scaling.png] [--threads N]
 """

@@ -13,8 +13,8 @@ H.264 MP4. Each measurement runs in a fresh child process, so its peak memory is
    settings; frames are loaded 2N at a time and only the writes and the encoding are timed;
 3. peak memory (max RSS) of the render at 100 and at 300 frames.
 
-Targets (issue 11): the all-core render <= 1.25 x the all-core writer-and-encoder floor; peak
-memory <= 1.5 GB and independent of the frame count. The single-core figures are printed
+Targets (README, "Benchmarks"): the all-core render <= 1.25 x the all-core writer-and-encoder floor;
+peak memory <= 1.5 GB and independent of the frame count. The single-core figures are printed
 beside them. The machine is shared and noisy: the figures come from one run, back to back.
 
 Usage: python benchmarks/bench_sensor.py [--frames 300] [--threads N] [--keep DIR]

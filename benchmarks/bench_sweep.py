@@ -1,8 +1,8 @@
 """Benchmark: a sweep of 10^6 configurations against the per-object path the study used to take.
 
-The grid (issue 8): RC-edged PWM (the paper's levels), 300 frames at 30 fps, 10,000 frequencies
-in 50-2000 Hz x 5 duty cycles x 2 exposures x 10 phases; FMI, FDI and the three MMPs, written to
-Parquet. Each measurement runs in a fresh child process:
+The grid (README, "Benchmarks"): RC-edged PWM (the paper's levels), 300 frames at 30 fps, 10,000
+frequencies in 50-2000 Hz x 5 duty cycles x 2 exposures x 10 phases; FMI, FDI and the three MMPs,
+written to Parquet. Each measurement runs in a fresh child process:
 
 1. ``sweep``: ``flickervideo.sweep.run_sweep`` on that grid with ``--workers`` processes (a
    local Dask cluster; 1 runs in-process), results written to a Parquet dataset;

@@ -1,9 +1,9 @@
 """Faults a run meets: signals, SIGKILL, a full disk, a second run into the same target.
 
-Where the expected behaviour comes from: issue 10 ("Signals, full disks, concurrency") and the
-docstrings of ``flickervideo.io.interrupts`` (SIGINT, SIGTERM and SIGHUP stop a command as
-Ctrl-C does, exit status 128 + the signal's number), ``flickervideo.io.locks`` (a target is
-locked while a run writes it; a second run refuses at once, naming the first; a temporary folder
+Where the expected behaviour comes from: ``docs/design.md``, "Safety" (signals, full disks,
+locks) and the docstrings of ``flickervideo.io.interrupts`` (SIGINT, SIGTERM and SIGHUP stop a
+command as Ctrl-C does, exit status 128 + the signal's number), ``flickervideo.io.locks`` (a target
+is locked while a run writes it; a second run refuses at once, naming the first; a temporary folder
 is stale when no live process holds its owner record's lock) and ``flickervideo.io.outdir``
 (holding the lock, a run removes what killed runs left; a full disk, ENOSPC, EDQUOT or EFBIG,
 is one error line naming the target, with nothing left behind).

@@ -7,7 +7,7 @@ inf, negative numbers, strings with control characters or lone surrogates, nulls
 mappings, nesting 1000 deep, long and non-ASCII text), drops a key or adds one. Each mutant is
 written out as YAML and read back by the loader, as a user's file is.
 
-What is asserted (issue 10, "Tests that keep it fixed"):
+What is asserted (the one-line errors of ``docs/design.md``, "Safety"):
 
 - the loader raises a :class:`~flickervideo.errors.FlickerVideoError` whose message is one line
   of at most 300 characters besides the file's path, quoting no long value whole, or it loads;

@@ -1,9 +1,9 @@
-"""Hostile scene, sweep and data files: each case of issue 10 ("Scene and sweep files", the CSV
-and scene-name bullets of "Paths and files") as a named regression test.
+"""Hostile scene, sweep and data files, read by the rules of ``docs/design.md``, "Safety" (files
+read safely, one-line errors): each case as a named regression test.
 
-Where the cases come from: the issue's adversarial campaign (a 400-digit width, NUL bytes,
-nesting 1000 deep, ``name: "\\ud800"``, a billion-laughs alias bomb, ``/dev/zero`` and a FIFO as
-a scene, CSV errors that printed ``/etc/passwd``, ``background: null``, names such as
+Where the cases come from: an adversarial campaign against the loaders (a 400-digit width, NUL
+bytes, nesting 1000 deep, ``name: "\\ud800"``, a billion-laughs alias bomb, ``/dev/zero`` and a FIFO
+as a scene, CSV errors that printed ``/etc/passwd``, ``background: null``, names such as
 ``../../x``). The rule every test checks: a one-line :class:`~flickervideo.errors
 .FlickerVideoError` (``ParameterError``-class ``SceneError`` or ``InputError``) naming the file,
 its line where there is one, and the key; from the command line exit status 2, one stderr line

@@ -1,7 +1,7 @@
-"""Hostile inputs to ``measure`` (issue 10, "measure"), and the two absurd sizes of plot and study.
+"""Hostile inputs to ``measure``, and the two absurd sizes of plot and study.
 
-The rule of every case: a one-line error naming the file, frame or ROI and what is allowed, exit
-status 2, no traceback, nothing left behind; or a correct result.
+The rule of every case (``docs/design.md``, "Safety"): a one-line error naming the file, frame or
+ROI and what is allowed, exit status 2, no traceback, nothing left behind; or a correct result.
 
 Where the expected numbers come from:
 

@@ -1,6 +1,6 @@
 """Hostile output paths: ``-o`` where no output may go, links, replacement, bytes, plot files.
 
-Where the expected behaviour comes from: issue 10 ("Paths and files") and the docstrings of
+Where the expected behaviour comes from: ``docs/design.md``, "Safety" and the docstrings of
 ``flickervideo.io.outdir`` (the current folder, a mount point and names longer than the file
 system allows are refused; a symbolic link is followed, the folder it points to replaced; only
 an earlier output of the same kind, recognised by its record and its files, is replaced without

@@ -1,4 +1,7 @@
-"""Batches of lights: numeric parameters given as arrays that broadcast (issue 8).
+"""Batches of lights: numeric parameters given as arrays that broadcast.
+
+The rule (``docs/design.md``, "Batches of lights"): a million lights cost one set of array
+operations, not a million objects, with the single lights' numbers.
 
 Where the expected numbers come from:
 

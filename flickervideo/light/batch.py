@@ -1,11 +1,11 @@
 """Batches of lights: one light object whose numeric parameters are arrays that broadcast.
 
-A sweep evaluates many lights at once (issue 8: "A million lights cost one set of array
-operations, not a million objects"). ``PWM``, ``RectifiedAC``, ``Constant`` and ``Scaled`` accept
-arrays for their numeric parameters; the arrays broadcast against each other to the light's
-``batch_shape``, and against the times given to ``value(t)`` and ``integral(t0, t1)``:
-parameters of shape (n, 1) with times of shape (n, F) give (n, F). Element i of a batch is the
-light built from element i of every parameter, to the same exact closed forms.
+A sweep evaluates many lights at once: a million lights cost one set of array operations, not a
+million objects (``docs/design.md``, "Batches of lights"). ``PWM``, ``RectifiedAC``, ``Constant``
+and ``Scaled`` accept arrays for their numeric parameters; the arrays broadcast against each other
+to the light's ``batch_shape``, and against the times given to ``value(t)`` and
+``integral(t0, t1)``: parameters of shape (n, 1) with times of shape (n, F) give (n, F). Element i
+of a batch is the light built from element i of every parameter, to the same exact closed forms.
 
 Exports the helpers the models share in batch mode:
 
