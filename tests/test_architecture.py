@@ -2,8 +2,9 @@
 
 Where the rules come from: ``docs/design.md``, "Stages and hand-offs" (data moves one way, a
 stage knows nothing of the later ones; no module over 450 lines, no function over 80, no import
-cycle, no stage importing a later stage) and ``docs/design.md``, "Adding a writer" (no format
-name tested outside the writers).
+cycle, no stage importing a later stage), ``docs/design.md``, "Adding a writer" (no format
+name tested outside the writers) and ``docs/design.md``, "Conventions" (code cites the design by
+its sections, and states rules rather than tracker numbers).
 The imports are read from the source with :mod:`ast` (both ``.py`` and the ``.pyi`` stubs of
 the lazily loaded packages), including imports inside functions; only ``if TYPE_CHECKING:``
 blocks are left out, since they never run.
@@ -12,6 +13,9 @@ blocks are left out, since they never run.
 from __future__ import annotations
 
 import ast
+import io
+import re
+import tokenize
 from importlib import resources
 from pathlib import Path
 
@@ -515,3 +519,145 @@ def test_the_key_path_check_finds_a_copy():
         "flickervideo.scene.yaml_source:3: splits at '.'",
         "flickervideo.scene.yaml_source:4: splits at '['",
     ]
+
+
+# -- citations: the design by its sections, rules rather than tracker numbers ---------------
+
+REPO = Path(__file__).resolve().parents[1]
+DESIGN_DOC = REPO / "docs" / "design.md"
+#: The outside sketch's name, spelt in two pieces so that this file does not cite it.
+_SKETCH = "DES" + "IGN"
+_CITED_TEXT = (".py", ".pyi", ".md", ".yaml", ".yml", ".toml")
+_SKIP_DIRS = {".git", ".venv", "outputs", "node_modules", "__pycache__"}
+#: ``docs/design.md, "Heading"``, with or without backticks around the path.
+_SECTION_CITE = re.compile(r'docs/design\.md`*,\s*"([^"]+)"')
+#: Any design.md not under docs/ (the sketch's DESIGN.md, ../shared/DESIGN.md, a bare design.md).
+_OTHER_DESIGN = re.compile(r"(?<!docs/)design\.md", re.IGNORECASE)
+#: The sketch cited by its bare name (DESIGN "Phase", DESIGN eq. 4, DESIGN's registry).
+_BARE_SKETCH = re.compile(rf"\b{_SKETCH}\b")
+#: A tracker number: "issue 8", "issues 10", "ticket #3"; and "#8" in comments and docstrings.
+_TRACKER = re.compile(r"\b(?:issue|ticket)s?\s*#?\d+\b", re.IGNORECASE)
+_HASH_NUMBER = re.compile(r"(?<![\w&#/])#\d{1,4}\b")
+
+
+def _repo_texts() -> dict[str, str]:
+    """Every text file of the repository that can cite the design, by its relative path."""
+    out = {}
+    for p in sorted(REPO.rglob("*")):
+        rel = p.relative_to(REPO)
+        if p.suffix in _CITED_TEXT and p.is_file() and not _SKIP_DIRS & set(rel.parts[:-1]):
+            if not any(part.startswith(".") for part in rel.parts):
+                out[rel.as_posix()] = p.read_text(encoding="utf-8", errors="replace")
+    # this file holds the checks' patterns and the cases that show them failing
+    out.pop("tests/test_architecture.py", None)
+    return out
+
+
+def _headings(markdown: str) -> set[str]:
+    """The headings of a Markdown page (any level), as written."""
+    return {m.group(1).strip() for m in re.finditer(r"(?m)^#{1,6}\s+(.+?)\s*#*$", markdown)}
+
+
+def _line(text: str, pos: int) -> int:
+    return text.count("\n", 0, pos) + 1
+
+
+def _design_citations(texts: dict[str, str], headings: set[str]) -> list[str]:
+    """Citations of the design that are not ``docs/design.md, "a heading it has"``."""
+    bad = []
+    for name, text in texts.items():
+        for m in _OTHER_DESIGN.finditer(text):
+            bad.append(f"{name}:{_line(text, m.start())}: cites {m.group(0)} without docs/")
+        for m in _BARE_SKETCH.finditer(text):
+            bad.append(f"{name}:{_line(text, m.start())}: cites the sketch as {_SKETCH}")
+        for m in _SECTION_CITE.finditer(text):
+            section = " ".join(m.group(1).split())  # a citation may wrap onto the next line
+            if section not in headings:
+                bad.append(f"{name}:{_line(text, m.start())}: no section {section!r}")
+    return sorted(bad)
+
+
+def _comments_and_docstrings(source: str) -> list[tuple[int, str]]:
+    """(first line, text) of every comment and docstring of a Python source."""
+    found = [
+        (tok.start[0], tok.string.lstrip("#"))
+        for tok in tokenize.generate_tokens(io.StringIO(source).readline)
+        if tok.type == tokenize.COMMENT
+    ]
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                if isinstance(body[0].value.value, str):
+                    found.append((body[0].lineno, body[0].value.value))
+    return found
+
+
+def _tracker_citations(sources: dict[str, str]) -> list[str]:
+    """Comments and docstrings that cite a tracker number ("issue 8", "#8") for a rule."""
+    bad = []
+    for name, source in sources.items():
+        for line, text in _comments_and_docstrings(source):
+            for m in (*_TRACKER.finditer(text), *_HASH_NUMBER.finditer(text)):
+                bad.append(f"{name}:{line + _line(text, m.start()) - 1}: cites {m.group(0)!r}")
+    return sorted(bad)
+
+
+def test_the_design_is_cited_by_its_sections():
+    """No file cites the outside sketch; every ``docs/design.md, "X"`` names a heading there."""
+    headings = _headings(DESIGN_DOC.read_text(encoding="utf-8"))
+    assert {"Conventions", "Rolling-shutter windows", "Adding a sensor model"} <= headings
+    texts = _repo_texts()
+    assert "flickervideo/timing.py" in texts and "README.md" in texts  # the scan sees them
+    assert _design_citations(texts, headings) == []
+
+
+def test_the_design_citation_check_finds_each_kind():
+    """The check itself can fail: the sketch by name, by path, bare, and an unknown section."""
+    texts = {
+        "a.py": f'"""Windows as {_SKETCH}.md fixes them."""\n',
+        "b.md": f"From ../shared/{_SKETCH}.md and design.md.\n",
+        "c.py": f'# {_SKETCH} "Phase": a positive phase delays the light\n',
+        "d.py": '"""See ``docs/design.md``, "Exposure placement", and docs/design.md,\n"PWM"."""\n',
+        "e.yaml": '# docs/design.md, "Rolling-shutter\n#   windows"\n',
+    }
+    assert _design_citations(texts, {"PWM", "Rolling-shutter windows"}) == [
+        f"a.py:1: cites {_SKETCH}.md without docs/",
+        f"a.py:1: cites the sketch as {_SKETCH}",
+        f"b.md:1: cites {_SKETCH}.md without docs/",
+        "b.md:1: cites design.md without docs/",
+        f"b.md:1: cites the sketch as {_SKETCH}",
+        f"c.py:1: cites the sketch as {_SKETCH}",
+        "d.py:1: no section 'Exposure placement'",
+        "e.yaml:1: no section 'Rolling-shutter # windows'",  # a comment must not wrap one
+    ]
+
+
+def test_no_comment_cites_a_tracker_number():
+    """Comments and docstrings state the rule, not the issue that asked for it."""
+    sources = {n: t for n, t in _repo_texts().items() if n.endswith((".py", ".pyi"))}
+    assert "flickervideo/light/batch.py" in sources and "benchmarks/bench_sweep.py" in sources
+    assert _tracker_citations(sources) == []
+
+
+def test_the_tracker_check_finds_each_kind():
+    """The check itself can fail: "issue N" in a docstring and a comment, "#N" in a comment;
+    a number in code, a colour and a ``#`` that is no comment are not citations."""
+    n = "8"
+    source = (
+        f'"""Batches of lights (issue {n})."""\n'
+        "\n"
+        f"x = 1  # see Issues {n} and #1{n}\n"
+        f'colour = "#{n}{n}{n}"  # the {n}th entry\n'
+        "\n"
+        "def f():\n"
+        f'    """Targets of ticket #{n}:\n    the render.\n\n    Fixes #{n}.\n    """\n'
+    )
+    assert _tracker_citations({"m.py": source}) == [
+        f"m.py:10: cites '#{n}'",
+        f"m.py:1: cites 'issue {n}'",
+        f"m.py:3: cites '#1{n}'",
+        f"m.py:3: cites 'Issues {n}'",
+        f"m.py:7: cites '#{n}'",
+        f"m.py:7: cites 'ticket #{n}'",
+    ]  # sorted as text: line 10 before line 1:
