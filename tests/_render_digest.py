@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -34,6 +35,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+from _pins import pin_kernels
 
 SCENES = Path(str(resources.files("flickervideo") / "scenes"))
 DIGESTS = Path(__file__).parent / "data" / "render_digests.json"
@@ -177,6 +179,10 @@ def main() -> None:
 
     if sys.argv[1:] != ["--write"]:
         raise SystemExit("usage: python tests/_render_digest.py --write")
+    pinned = dict(os.environ)
+    pin_kernels(pinned)
+    if pinned != dict(os.environ):  # numpy is loaded already: run again with the tests' pins
+        os.execve(sys.executable, [sys.executable, *sys.argv], pinned)
     out: dict[str, Any] = {"versions": library_versions(), "scenes": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for name in shipped():

@@ -2,7 +2,8 @@
 
 ``cluster`` starts a ``dask scheduler`` and two single-threaded ``dask worker`` processes
 (once per module that asks for it) and yields the scheduler's address; the sweep and dataset
-tests send their chunks there, as a user's own cluster would get them.
+tests send their chunks there, as a user's own cluster would get them. Before anything imports
+numpy, the kernels are pinned (``tests/_pins.py``) so that the digests hold on any x86-64-v3.
 """
 
 from __future__ import annotations
@@ -11,34 +12,14 @@ import os
 import subprocess
 import sys
 import time
-from importlib.metadata import version
 
 import pytest
+from _pins import pin_kernels
 from _ports import free_port
 
-
-def _pin_numpy_dispatch() -> None:
-    """Run numpy's float64 maths on the same code paths on every x86-64 machine.
-
-    numpy picks AVX-512 kernels (exp, log, sin, ... vectorised with SVML) where the CPU has
-    them, and those round differently, by an ulp, from the kernels every x86-64-v3 machine
-    runs. The digest tests prove refactors bit-identical, so the tests (and the commands and
-    workers they start, which inherit the environment) disable the AVX-512 dispatch: the
-    digests then hold on any x86-64 machine, with or without AVX-512. Set before numpy is
-    imported; the names of the dispatch targets changed in numpy 2.4.
-    """
-    assert "numpy" not in sys.modules, "numpy was imported before tests/conftest.py"
-    major, minor = (int(p) for p in version("numpy").split(".")[:2])
-    if (major, minor) >= (2, 4):
-        names = "X86_V4 AVX512_ICL AVX512_SPR"
-    else:
-        names = "AVX512F AVX512CD AVX512_KNL AVX512_KNM AVX512_SKX AVX512_CLX AVX512_CNL"
-        names += " AVX512_ICL AVX512_SPR"
-    if os.uname().machine in ("x86_64", "AMD64"):
-        os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", names)
-
-
-_pin_numpy_dispatch()
+# before numpy is imported (by a test module or a plug-in): it reads them when it loads
+assert "numpy" not in sys.modules, "numpy was imported before tests/conftest.py"
+pin_kernels(os.environ)
 
 
 @pytest.fixture(scope="module")

@@ -90,6 +90,23 @@ def test_a_metric_from_a_file_path(tmp_path):
     np.testing.assert_array_equal(m(X, CTX)["peak_to_mean"], X.max(axis=0) / X.mean(axis=0))
 
 
+def test_an_edited_plugin_file_runs_its_new_code_and_leaves_no_bytecode(tmp_path, monkeypatch):
+    """Python trusts cached bytecode whose source has the same size and mtime (seconds): a
+    plug-in edited within a second to the same size ran its old code once bytecode was written
+    (found on a bare machine, where PYTHONDONTWRITEBYTECODE is not set)."""
+    import os
+    import sys
+
+    monkeypatch.setattr(sys, "dont_write_bytecode", False)
+    path = _write_module(tmp_path, "edited", "def m(x, ctx):\n    return x[0] * 0 + 12\n")
+    assert get_metric(f"{path}:m")(X, CTX)["m"].tolist() == [12.0] * X.shape[1]
+    stat = path.stat()
+    path.write_text("def m(x, ctx):\n    return x[0] * 0 + 34\n", encoding="utf-8")  # same size
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # and the same mtime
+    assert get_metric(f"{path}:m")(X, CTX)["m"].tolist() == [34.0] * X.shape[1]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["edited.py"]  # no __pycache__
+
+
 def test_a_metric_from_a_module_on_sys_path_with_several_outputs(tmp_path, monkeypatch):
     _write_module(tmp_path, "flicker_user_metrics", USER)
     monkeypatch.syspath_prepend(str(tmp_path))

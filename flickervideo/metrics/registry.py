@@ -33,6 +33,7 @@ sweep file can override it per metric (``{metric: my_metrics.py:pmod, higher_is:
 from __future__ import annotations
 
 import importlib
+import importlib.machinery
 import importlib.util
 import os
 import sys
@@ -277,6 +278,18 @@ def _entry_points() -> None:
                                   origin, _direction(_stated(fn), ep.name, origin))  # fmt: skip
 
 
+class _SourceOnly(importlib.machinery.SourceFileLoader):
+    """A plug-in file's loader that compiles its source every time and caches no bytecode.
+
+    Python's cached bytecode is trusted when the source's size and mtime (in seconds) match, so
+    a plug-in edited within a second to the same size ran its old code; and a user's folder
+    should not gain a ``__pycache__`` because a metric was read from it.
+    """
+
+    def get_code(self, fullname: str) -> Any:
+        return compile(self.get_data(self.path), self.path, "exec", dont_inherit=True)
+
+
 def _import(module: str) -> Any:
     """A module by name, or from a ``.py`` file path."""
     if module.endswith(".py") or "/" in module or "\\" in module:
@@ -284,7 +297,9 @@ def _import(module: str) -> Any:
         if not path.is_file():
             raise FileNotFoundError(f"no such file {path}")
         name = f"_flickervideo_metric_{abs(hash(str(path)))}"
-        spec = importlib.util.spec_from_file_location(name, path)
+        spec = importlib.util.spec_from_file_location(
+            name, path, loader=_SourceOnly(name, str(path))
+        )
         assert spec is not None and spec.loader is not None
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod
