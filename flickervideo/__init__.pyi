@@ -1,4 +1,5 @@
 from . import (
+    campaign,
     cli,
     config,
     dataset,
@@ -27,6 +28,7 @@ __all__ = [
     "ParameterError",
     "SceneError",
     "__version__",
+    "campaign",
     "cli",
     "config",
     "dataset",

@@ -37,6 +37,7 @@ STAGES: list[tuple[str, ...]] = [
     ("scene",),
     ("measure",),
     ("render",),
+    ("campaign",),
     ("sweep", "study", "dataset"),
     ("report",),
     ("cli", "__main__"),

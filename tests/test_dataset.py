@@ -229,9 +229,17 @@ def test_a_killed_dataset_resumes_to_the_same_folder(on_cluster, tmp_path):
             "output.formats",
             "output.formats has no item named 'exr' (it has no named items)",
         ),
-        ({"axes": {"camera.exposure_ms": [1, -2]}}, "camera", "-2.0: camera.exposure_ms: must be"),
-        ({"axes": {"lights[0].source.duty_cycle": [0.5, 1.5]}}, "lights", "1.5: lights[0].source"),
-        ({"axes": {"camera.exposure_ms": ["long"]}}, "camera", "camera.exposure_ms takes numbers"),
+        (  # a value the scene refuses: its own line, the configuration that holds it
+            {"axes": {"camera.exposure_ms": [1, -2]}},
+            "- -2",
+            "-2.0 in configuration 1 (camera.exposure_ms=-2.0): camera.exposure_ms: must be > 0",
+        ),
+        (
+            {"axes": {"lights[0].source.duty_cycle": [0.5, 1.5]}},
+            "- 1.5",
+            "1.5 in configuration 1 (lights[0].source.duty_cycle=1.5): lights[0].source",
+        ),
+        ({"axes": {"camera.exposure_ms": ["long"]}}, "- long", "camera.exposure_ms takes numbers"),
         ({"scene": "nowhere.yaml"}, "scene", "nowhere.yaml: scene file not found"),
     ],
 )
@@ -291,7 +299,7 @@ def test_validate_checks_dataset_files(tmp_path):
     file = write(tmp_path, DATASET, name="ok.yaml")
     rc, out, err = run_cli(["validate", str(file)])
     assert (rc, err) == (0, "")
-    assert out.startswith(f"{file}: valid dataset ") and f"{N} renders" in out
+    assert out.startswith(f"{file}: valid campaign ") and f"{N} renders" in out
     rc, out, _ = run_cli(["validate", "led_patch"])  # a shipped one by name
     assert rc == 0 and "64 renders of its inline scene" in out
     bad = write(tmp_path, DATASET | {"formats": ["avi"]}, name="bad.yaml")

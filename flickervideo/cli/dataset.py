@@ -1,4 +1,4 @@
-"""``flickervideo dataset DATASET.yaml [-o DIR] [--workers N] [--scheduler ADDRESS] [--resume]``."""
+"""``flickervideo dataset CAMPAIGN [-o DIR] [--workers N] [--scheduler ADDRESS] [--resume]``."""
 
 from __future__ import annotations
 
@@ -13,18 +13,21 @@ __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 HELP = "render a scene over a grid or sample of edits, with a Parquet index"
 DESCRIPTION = (
-    "Render a dataset: a scene over a grid or a sample of edits of its keys "
-    "(lights[name=led].source.duty_cycle, camera.exposure_ms, ...), each configuration "
+    "Render a dataset: a campaign file's scene over a grid or a sample of edits of its keys "
+    "(lights[name=led].source.duty_cycle, camera.exposure_ms, sensor.noise, ...), each "
+    "configuration checked in its own scene, then "
     "rendered whole into DIR/renders/<config_id>/ in this process or on a Dask cluster, with "
     "DIR/index/ (Parquet, one row per configuration and ROI: the swept values and the ROI's "
-    "exact ground truth) and dataset.json. DATASET is a file or the name of a shipped dataset "
+    "exact ground truth) and dataset.json. CAMPAIGN is a file or the name of a shipped one "
     "(led_patch)."
 )
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
-    p.add_argument("dataset", metavar="DATASET", help="dataset file, or a shipped dataset's name")
+    p.add_argument(
+        "dataset", metavar="CAMPAIGN", help="campaign (dataset) file, or a shipped one's name"
+    )
     add_output(p, None, "outputs/<name>")
     add_engine(p, "dataset", scheduler_note="; its workers must see DIR at the same path")
     p.add_argument("--yes", action="store_true", help="run a dataset too large for the disk")

@@ -28,7 +28,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the kinds, names and descriptions: the scenes, then the sweeps, then the datasets."""
-    from ..dataset.load import SHIPPED as DATASETS
+    from ..campaign.load import SHIPPED as DATASETS
     from ..scene import shipped_scenes
     from ..scene.shipped import shipped_files
     from ..sweep.load import SHIPPED as SWEEPS

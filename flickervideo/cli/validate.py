@@ -1,4 +1,4 @@
-"""``flickervideo validate FILE``: check a scene, sweep or dataset file; a summary or an error."""
+"""``flickervideo validate FILE``: check a scene, sweep or campaign file; a summary or an error."""
 
 from __future__ import annotations
 
@@ -8,19 +8,19 @@ from ..errors import InputError
 
 __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
-HELP = "check a scene, sweep or dataset file"
+HELP = "check a scene, sweep or campaign (dataset) file"
 DESCRIPTION = (
-    "Check a scene file, a sweep file (one with axes: or sample:) or a dataset file (one with "
-    "scene: and axes: or sample:); print a summary, or the first error with its line and key "
-    "path. FILE may be the name of a shipped scene, sweep or dataset (flickervideo scenes lists "
-    "the scenes)."
+    "Check a scene file, a sweep file (one with axes: or sample:) or a campaign file, which "
+    "dataset takes (one with scene: and axes: or sample:; every configuration is checked in "
+    "its own scene); print a summary, or the first error with its line and key path. FILE may "
+    "be the name of a shipped scene, sweep or campaign (flickervideo scenes lists them)."
 )
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
     p.add_argument(
-        "scene", metavar="FILE", help="scene, sweep or dataset file, or a shipped one's name"
+        "scene", metavar="FILE", help="scene, sweep or campaign file, or a shipped one's name"
     )
     p.set_defaults(run=run)
 
@@ -35,13 +35,13 @@ def run(args: argparse.Namespace) -> int:
         kind = _file_kind(args.scene)
         if kind == "sweep":
             return _validate_sweep(args.scene)
-        if kind == "dataset":
-            return _validate_dataset(args.scene)
+        if kind == "campaign":
+            return _validate_campaign(args.scene)
     elif shipped_scene(args.scene) is None and Path(args.scene).parent == Path("."):
         if _shipped_sweep(args.scene):
             return _validate_sweep(args.scene)  # load_sweep finds shipped sweeps by name
-        if _shipped_dataset(args.scene):
-            return _validate_dataset(args.scene)
+        if _shipped_campaign(args.scene):
+            return _validate_campaign(args.scene)
         raise _not_found(args.scene)
     scene = load_scene(args.scene)
     cam = scene.camera
@@ -79,15 +79,15 @@ def _shipped_sweep(name: str) -> bool:
     return shipped_sweep(name).is_file()
 
 
-def _shipped_dataset(name: str) -> bool:
-    """Whether ``name`` names a shipped dataset (``led_patch``)."""
-    from ..dataset.load import shipped_dataset
+def _shipped_campaign(name: str) -> bool:
+    """Whether ``name`` names a shipped campaign (dataset: ``led_patch``)."""
+    from ..campaign.load import shipped_campaign
 
-    return shipped_dataset(name).is_file()
+    return shipped_campaign(name).is_file()
 
 
 def _file_kind(path: str) -> str | None:
-    """``"sweep"``, ``"dataset"`` (a mapping with ``axes`` or ``sample``, and ``scene``) or None.
+    """``"sweep"``, ``"campaign"`` (a mapping with ``axes`` or ``sample``, and ``scene``) or None.
 
     Asked as the loaders read (never blocking on a FIFO, nor failing on a hostile file: such a
     file is a scene, whose loader then says what is wrong with it).
@@ -103,19 +103,21 @@ def _file_kind(path: str) -> str | None:
         return None
     if not isinstance(data, dict) or not ("axes" in data or "sample" in data):
         return None
-    return "dataset" if "scene" in data else "sweep"
+    return "campaign" if "scene" in data else "sweep"
 
 
-def _validate_dataset(path: str) -> int:
-    from ..dataset.load import load_dataset
+def _validate_campaign(path: str) -> int:
+    from ..campaign import CHECK_ALL, load_campaign
 
-    plan = load_dataset(path)
-    given = plan.dataset.scene
+    plan = load_campaign(path)
+    given = plan.campaign.scene
     scene = f"scene {given!r}" if isinstance(given, str) else "its inline scene"
+    checked = "each checked" if plan.n <= CHECK_ALL else "pairs of axes checked"
+    metrics = f"; metrics {', '.join(plan.metrics)}" if plan.metrics else ""
     print(
-        f"{path}: valid dataset {plan.name!r}: {plan.space.n} renders of {scene} "
-        f"({plan.space.kind} over {', '.join(plan.space.paths)}), formats "
-        f"{', '.join(plan.formats)}"
+        f"{path}: valid campaign {plan.name!r}: {plan.space.n} renders of {scene} "
+        f"({plan.space.kind} over {', '.join(plan.space.paths)}; {checked}), formats "
+        f"{', '.join(plan.formats)}{metrics}"
     )
     return 0
 

@@ -153,7 +153,9 @@ def _construct_mapping(loader: _LineLoader, node: yaml.MappingNode) -> dict[Any,
 
 def _construct_sequence(loader: _LineLoader, node: yaml.SequenceNode) -> list[Any]:
     out = [loader.construct_object(child, deep=True) for child in node.value]
-    loader.lines[id(out)] = {"": node.start_mark.line + 1}
+    lines = {"": node.start_mark.line + 1}  # and each item's: a number has no id of its own
+    lines.update((str(i), child.start_mark.line + 1) for i, child in enumerate(node.value))
+    loader.lines[id(out)] = lines
     return out
 
 
@@ -220,6 +222,7 @@ class Where:
                 line = self._line_of(node, key) or line
                 node = node[key]
             elif isinstance(node, list) and isinstance(key, int) and 0 <= key < len(node):
+                line = self._line_of(node, key) or line
                 node = node[key]
                 line = self._line_of(node) or line
             else:

@@ -109,7 +109,7 @@ def _start(
     plan: DatasetPlan, target: Path, real: Path, *, resume: bool, overwrite: bool
 ) -> tuple[Path, list[Chunk]]:
     """The partial folder (new, or the killed run's when resuming) and the chunks."""
-    state = {"fingerprint": plan.fingerprint(), "chunk_size": plan.dataset.chunk_size}
+    state = {"fingerprint": plan.fingerprint(), "chunk_size": plan.chunk_size}
     partial = open_partial(
         target,
         real,
@@ -122,7 +122,7 @@ def _start(
         made_from="dataset file, scene",
         on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
     )
-    return partial, chunk_ranges(plan.n, plan.dataset.chunk_size)
+    return partial, chunk_ranges(plan.n, plan.chunk_size)
 
 
 def _done(index: Path, chunks: list[Chunk]) -> set[int]:
@@ -262,7 +262,7 @@ def _record(
         "seed": plan.seed,
         "seeds": "as swept" if plan.seed_swept else
                  "configuration i: SeedSequence([seed, i]).generate_state(1)[0]",
-        "chunking": {"chunk_size": plan.dataset.chunk_size, "chunks": chunks},
+        "chunking": {"chunk_size": plan.chunk_size, "chunks": chunks},
         "engine": engine,
         "seconds": timing.total_s,
         "timing": timing.record(),

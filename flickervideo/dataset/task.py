@@ -15,6 +15,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from ..campaign.checks import check_ids
 from ..io.writers import WRITERS
 from ..render import render
 from ..scene import Scene
@@ -79,7 +80,12 @@ def render_config(plan: DatasetPlan, config_id: int, dataset_folder: Path) -> bo
         return False
     command = ["flickervideo", "dataset", plan.name, "--config", f"{config_id:06d}"]
     render(
-        scene, folder, formats=plan.formats, overwrite=True, command=command, metrics=plan.metrics
+        scene,
+        folder,
+        formats=plan.formats,
+        overwrite=True,
+        command=command,
+        metrics=plan.render_metrics,
     )
     return True
 
@@ -150,6 +156,7 @@ def render_chunk(payload: str, start: int, stop: int, folder: str) -> bytes:
 
     plan = plan_of_payload(payload)
     base = Path(folder)
+    check_ids(plan, start, stop)  # every configuration of the chunk before its first render
     rows: list[dict[str, Any]] = []
     for i in range(start, stop):
         render_config(plan, i, base)

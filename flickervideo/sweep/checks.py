@@ -1,11 +1,12 @@
 """The swept values checked against the models before any work starts.
 
-Exports :func:`check_values` and :func:`probe_values`. A grid's light values are checked all at
+Exports :func:`check_values`. A grid's light values are checked all at
 once (one batched light of the axis' values); a sample's ranges by their ends; camera and pixel
 values (their ends, and every name) by validating the sweep file with the value put in. A value
 that only fails in combination with another axis (a linear edge too wide for a duty cycle) is
 reported when its batch is evaluated, with the first configuration id of that batch.
-:func:`probe_values` is also how a dataset picks the values of an axis it checks.
+:func:`~flickervideo.campaign.space.probe_values` picks the values of an axis checked one by
+one.
 """
 
 from __future__ import annotations
@@ -18,19 +19,16 @@ import numpy.typing as npt
 from pydantic import ValidationError
 
 from .._checks import show
+from ..campaign.space import AxisError, Space, probe_values
 from ..config.keys import set_key
 from ..config.messages import validation_message
 from ..config.yaml import Where
 from ..errors import FlickerVideoError, ParameterError
 from ..light.batch import BatchRefused
 from ..light.registry import from_dict
-from .space import AxisError, Space
 from .spec import SweepFile
 
-__all__ = ["check_values", "probe_values"]
-
-#: At most this many values of an axis are checked one by one (a kind that takes no batch).
-_ONE_BY_ONE = 256
+__all__ = ["check_values"]
 
 
 def check_values(sweep: SweepFile, space: Space) -> None:
@@ -48,18 +46,6 @@ def check_values(sweep: SweepFile, space: Space) -> None:
             _check_light(data["light"], path, values, where, batch=space.kind == "grid")
         else:
             _check_file(data, path, values, where)
-
-
-def probe_values(values: npt.NDArray[Any]) -> list[Any]:
-    """The values of an axis worth checking one by one.
-
-    Every name, and every number of a short axis (at most 256), or a longer numeric axis' ends.
-    """
-    if values.dtype == object:
-        return list(dict.fromkeys(values.tolist()))
-    if values.size <= _ONE_BY_ONE:
-        return values.tolist()
-    return [float(values.min()), float(values.max())]
 
 
 def _check_light(

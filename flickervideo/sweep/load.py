@@ -17,6 +17,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from ..campaign.load import absolute_metric
 from ..config.fields import safe_name
 from ..config.keys import parse_key
 from ..config.messages import validation_message
@@ -127,17 +128,6 @@ def is_sweep_file(path: str | os.PathLike[str]) -> bool:
     except FlickerVideoError:
         return False
     return isinstance(data, dict) and ("axes" in data or "sample" in data)
-
-
-def absolute_metric(metric: str, base: Path) -> str:
-    """A plug-in from a .py file with its path made absolute (from ``base``).
-
-    Workers in other folders then find it; names and module plug-ins stay as they are.
-    """
-    module, sep, func = metric.rpartition(":")
-    if sep and (module.endswith(".py") or "/" in module or "\\" in module):
-        return f"{(base / module).resolve()}:{func}"
-    return metric
 
 
 def _absolute_item(item: str | MetricEntry, base: Path) -> str | MetricEntry:

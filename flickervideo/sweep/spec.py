@@ -12,15 +12,23 @@ Sobol or Latin hypercube points in ranges), over dotted parameter paths such as
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Annotated, Any, Self
+from typing import Annotated
 
-from pydantic import ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from ..campaign.spec import (
+    AxisSpec,
+    AxisValues,
+    MetricEntry,
+    MetricItem,
+    RangeSpec,
+    SampleSpec,
+    SpaceFile,
+    metric_spec,
+)
 from ..config.fields import (
-    FilePath,
     Flag,
     Integer,
-    Label,
     Name,
     Number,
     NumberOrInf,
@@ -28,24 +36,24 @@ from ..config.fields import (
     Text,
     choice,
     field,
-    one_of_shapes,
 )
 from ..config.messages import fail
-from ..config.schema import exactly_one
 from ..metrics.references import MMP_REFERENCES
-from ..metrics.registry import HIGHER_IS
 from ..scene.sources import Source
 from ..sensor.hdr import HDR_TIMINGS
 
-__all__ = [
+__all__ = [  # the space's declarations are the campaign's (campaign.spec), named here too
     "AxisSpec",
+    "AxisValues",
     "CameraSweepSpec",
     "ExposureSweepSpec",
     "HDRSweepSpec",
     "MeasureSweepSpec",
     "MetricEntry",
+    "MetricItem",
     "NoiseSpec",
     "PixelSpec",
+    "RangeSpec",
     "SampleSpec",
     "SpaceFile",
     "SweepFile",
@@ -135,87 +143,6 @@ class PixelSpec(Section):
     noise: NoiseSpec | None = field("shot and read noise", None)
 
 
-class AxisSpec(Section):
-    """A generated axis: exactly one of linspace, logspace, arange."""
-
-    model_config = ConfigDict(json_schema_extra=exactly_one("linspace", "logspace", "arange"))
-
-    linspace: Annotated[list[Number], Field(min_length=3, max_length=3)] | None = field(
-        "[start, stop, num]: num values, evenly spaced, stop included", None
-    )
-    logspace: Annotated[list[Number], Field(min_length=3, max_length=3)] | None = field(
-        "[start, stop, num]: num values from start to stop evenly on a log scale", None
-    )
-    arange: Annotated[list[Number], Field(min_length=3, max_length=3)] | None = field(
-        "[start, stop, step]: start, start + step, ... below stop", None
-    )
-
-    @model_validator(mode="after")
-    def _one(self) -> AxisSpec:
-        given = [k for k in ("linspace", "logspace", "arange") if getattr(self, k) is not None]
-        if len(given) != 1:
-            raise fail(
-                "an axis is a list of values or one of {linspace: [start, stop, num]}, "
-                f"{{logspace: [...]}}, {{arange: [start, stop, step]}} (got {given or 'none'})"
-            )
-        return self
-
-
-AxisValues = one_of_shapes(
-    {"values": Annotated[list[Number | Label], Field(min_length=1)], "spec": AxisSpec},
-    lambda v: (
-        "values" if isinstance(v, list) else "spec" if isinstance(v, dict | AxisSpec) else None
-    ),
-    "an axis is a list of values or one of {linspace: [start, stop, num]}, "
-    "{logspace: [start, stop, num]}, {arange: [start, stop, step]}",
-)
-
-
-class RangeSpec(Section):
-    """A sampled range with its scale."""
-
-    min: Number = field("lowest value")
-    max: Number = field("highest value")
-    scale: choice(("linear", "log")) = field("how values spread", "linear")  # type: ignore[valid-type]
-
-
-class SampleSpec(Section):
-    """Points in a box instead of a grid."""
-
-    method: choice(("random", "sobol", "latin")) = field(  # type: ignore[valid-type]
-        "uniform random, scrambled Sobol, or Latin hypercube (scipy.stats.qmc)", "sobol"
-    )
-    n: Integer = field("number of configurations", ge=1)
-    seed: Integer = field("seed of the points", 0, ge=0)
-    ranges: dict[str, Annotated[list[Number], Field(min_length=2, max_length=2)] | RangeSpec] = (
-        field("parameter path -> [min, max] or {min, max, scale: log}")
-    )
-
-
-class MetricEntry(Section):
-    """A metric of the sweep with its direction stated here (over the metric's own)."""
-
-    metric: FilePath = field("a built-in name or a MODULE:FUNCTION plug-in")
-    higher_is: choice(HIGHER_IS) = field(  # type: ignore[valid-type]
-        "which way it points, over what the metric states (a plug-in that states nothing is "
-        "taken as worse: a flicker severity)"
-    )
-
-
-MetricItem = one_of_shapes(
-    {"name": FilePath, "entry": MetricEntry},
-    lambda v: (
-        "name" if isinstance(v, str) else "entry" if isinstance(v, dict | MetricEntry) else None
-    ),
-    "a metric is a name, MODULE:FUNCTION, or {metric: NAME, higher_is: better | worse}",
-)
-
-
-def metric_spec(item: str | MetricEntry) -> tuple[str, str | None]:
-    """A ``metrics:`` item as (name or MODULE:FUNCTION, the direction the file states, or None)."""
-    return (item, None) if isinstance(item, str) else (item.metric, item.higher_is)
-
-
 class MeasureSweepSpec(Section):
     """How the metrics compare: thresholds and the on-references of MMP."""
 
@@ -224,34 +151,6 @@ class MeasureSweepSpec(Section):
     references: Annotated[list[choice(MMP_REFERENCES)], Field(min_length=1)] = field(  # type: ignore[valid-type]
         "the on-references of MMP, each a column mmp_<name>", list(MMP_REFERENCES)
     )
-
-
-class SpaceFile(Section):
-    """A file that declares a configuration space: exactly one of ``axes`` and ``sample``.
-
-    The base of sweep and dataset files, which declare the two keys themselves (their
-    descriptions differ); this checks that one is given and names the swept paths.
-    """
-
-    model_config = ConfigDict(json_schema_extra=exactly_one("axes", "sample"))
-
-    if TYPE_CHECKING:
-        axes: dict[str, Any] | None
-        sample: SampleSpec | None
-
-    @model_validator(mode="after")
-    def _space(self) -> Self:
-        if (self.axes is None) == (self.sample is None):
-            raise fail("give either axes (a grid) or sample (points), not both or neither")
-        return self
-
-    @property
-    def axis_paths(self) -> tuple[str, ...]:
-        """The swept paths (keys), in order."""
-        if self.axes is not None:
-            return tuple(self.axes)
-        assert self.sample is not None
-        return tuple(self.sample.ranges)
 
 
 class SweepFile(SpaceFile):
@@ -266,11 +165,11 @@ class SweepFile(SpaceFile):
     light: Source = field("the light of every configuration (kind and parameters)")
     camera: CameraSweepSpec = field("the camera of every configuration")
     pixel: PixelSpec = field("the pixel", PixelSpec)
-    axes: dict[str, AxisValues] | None = field(  # type: ignore[valid-type]
+    axes: dict[str, AxisValues] | None = field(
         "a grid: parameter path -> values, C order (the last axis fastest)", None
     )
     sample: SampleSpec | None = field("points in a box instead of a grid", None)
-    metrics: Annotated[list[MetricItem], Field(min_length=1)] = field(  # type: ignore[valid-type]
+    metrics: Annotated[list[MetricItem], Field(min_length=1)] = field(
         "metrics: built-in names and MODULE:FUNCTION plug-ins, or {metric, higher_is}",
         list(DEFAULT_METRICS),
     )
