@@ -23,6 +23,7 @@ import pytest
 import yaml
 
 from flickervideo.campaign import campaign_from_dict, load_campaign
+from flickervideo.errors import SceneError
 from tests._cli import run_cli
 
 SOURCE = {"kind": "pwm", "frequency_hz": 145, "duty_cycle": 0.25, "offset": 0.25, "contrast": 0.5}
@@ -202,3 +203,25 @@ def test_the_campaign_schema_is_json_and_validate_knows_campaigns(tmp_path):
         "each checked), formats exr, mp4\n"  # a physical scene's default formats
     )
     assert load_campaign(file).values(1) == {"sensor.noise": False}
+
+
+def test_a_large_grid_is_checked_on_every_pair_of_axes_at_load(tmp_path, monkeypatch):
+    from flickervideo.campaign import checks
+
+    monkeypatch.setattr(checks, "CHECK_ALL", 3)  # as if 12 configurations were millions
+    axes = {
+        "lights[0].source.edge": ["rc", "step"],
+        "lights[0].source.hlc": [0.0, 0.001],
+        "camera.exposure_ms": [1, 2, 3],
+    }
+    with pytest.raises(SceneError, match=r"in configuration 9 \(lights\[0\]\.source\.edge='step'"):
+        campaign_from_dict({"scene": SCENE, "axes": axes}, base=tmp_path)
+    plan = campaign_from_dict(
+        {"scene": SCENE, "axes": axes | {"lights[0].source.hlc": [0.0]}}, base=tmp_path
+    )
+    ids = list(checks._pairs(plan.space))
+    seen = [plan.values(i) for i in ids]
+    pairs = {(v["lights[0].source.edge"], v["camera.exposure_ms"]) for v in seen}
+    # every name with each end of the numbers, the other axes at their first values
+    assert pairs == {("rc", 1.0), ("rc", 3.0), ("step", 1.0), ("step", 3.0)}
+    assert len(ids) == 2 * 1 + 2 * 2 + 1 * 2  # (edge, hlc), (edge, exposure), (hlc, exposure)

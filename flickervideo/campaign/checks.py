@@ -18,9 +18,9 @@ Memory stays that of one configuration (ids are walked, never listed). A refused
 is one line naming the file and line of the axis value at fault (the axis whose key is nearest
 the key the scene refused), the scene key and the configuration with its axis values::
 
-    c.yaml:9: axes['lights[0].source.hlc']: 0.001 in configuration 2
-    (lights[0].source.edge=step, lights[0].source.hlc=0.001): lights[0].source: hlc must be 0
-    for edge 'step', got 0.001; ...
+    c.yaml:9: axes['lights[0].source.hlc']: 0.001 in configuration 1
+    (lights[0].source.edge='step', lights[0].source.hlc=0.001): lights[0].source: hlc must be
+    0 for edge 'step', got 0.001; ...
 
 (on one line).
 """
@@ -132,6 +132,11 @@ def _value_place(plan: CampaignPlan, j: int, config_id: int) -> tuple[tuple[str,
     return ("sample", "ranges", path), lines[0] if lines else None
 
 
+def _shown(value: Any) -> str:
+    """A value as the file writes it: ``true``/``false``, a number, a quoted name."""
+    return str(value).lower() if isinstance(value, bool) else show(value)
+
+
 def configuration_error(plan: CampaignPlan, config_id: int, exc: FlickerVideoError) -> SceneError:
     """One line for a configuration the scene refuses: file:line, axis, value, configuration."""
     if isinstance(exc, SceneError) and str(exc).startswith(f"{plan.origin}:"):
@@ -141,9 +146,9 @@ def configuration_error(plan: CampaignPlan, config_id: int, exc: FlickerVideoErr
     values = plan.values(config_id)
     j, _ = blame(plan, param)
     at, line = _value_place(plan, j, config_id)
-    given = ", ".join(f"{p}={show(v)}" for p, v in values.items())
+    given = ", ".join(f"{p}={_shown(v)}" for p, v in values.items())
     where = plan.origin if line is None else f"{plan.origin}:{line}"
-    value = show(values[plan.space.paths[j]])
+    value = _shown(values[plan.space.paths[j]])
     message = f"{value} in configuration {config_id} ({given}): {said}"
     return SceneError(f"{where}: {format_key(at)}: {message}", param=format_key(at),
                       detail=message)  # fmt: skip

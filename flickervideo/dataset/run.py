@@ -119,7 +119,7 @@ def _start(
         resume=resume,
         overwrite=overwrite,
         folders=("index", "renders"),
-        made_from="dataset file, scene",
+        made_from="campaign file, scene",
         on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
     )
     return partial, chunk_ranges(plan.n, plan.chunk_size)

@@ -7,7 +7,8 @@ the chunking or the workers.
 
 - :class:`SweepFile` (:mod:`~flickervideo.sweep.spec`): the sweep file, declared once;
   :func:`load_sweep` reads and checks one;
-- :mod:`~flickervideo.sweep.space`: configurations by id (grid or sample);
+- :mod:`~flickervideo.sweep.space`: configurations by id (grid or sample: the campaign's
+  space, :mod:`~flickervideo.campaign.space`);
 - :func:`evaluate_chunk` (:mod:`~flickervideo.sweep.engine`): one chunk's table;
 - :func:`run_sweep` (:mod:`~flickervideo.sweep.run`): the whole sweep into its folder;
 - :mod:`~flickervideo.sweep.cluster`: chunks on Dask (a local cluster or a scheduler) and
