@@ -225,3 +225,11 @@ def test_a_large_grid_is_checked_on_every_pair_of_axes_at_load(tmp_path, monkeyp
     # every name with each end of the numbers, the other axes at their first values
     assert pairs == {("rc", 1.0), ("rc", 3.0), ("step", 1.0), ("step", 3.0)}
     assert len(ids) == 2 * 1 + 2 * 2 + 1 * 2  # (edge, hlc), (edge, exposure), (hlc, exposure)
+
+
+def test_the_scenes_own_error_is_reported_where_the_scene_says_it(tmp_path):
+    scene = SCENE | {"camera": SCENE["camera"] | {"fps": -30}}
+    file = write(tmp_path, {"scene": scene, "axes": {"camera.exposure_ms": [1, 2]}})
+    said = error_of(["validate", str(file)])
+    assert said.startswith(f"{file}:{line_of(file, 'fps:')}: scene.camera.fps: "), said
+    assert "configuration" not in said  # the values change nothing

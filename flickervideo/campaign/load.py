@@ -31,7 +31,7 @@ from ..metrics import get_metric
 from ..scene import load_scene, scene_from_dict
 from ..scene.shipped import scene_path, shipped_scene
 from ..scene.sources import SCHEMA_DEFS
-from .checks import blame, check_configurations, configuration_error
+from .checks import check_configurations, configuration_error
 from .plan import CampaignPlan, space_over, where_keys
 from .space import AxisError
 from .spec import DEFAULT_CHUNK, AxisSpec, CampaignFile, metric_spec
@@ -183,8 +183,8 @@ def _first_refused(
 ) -> SceneError:
     """Configuration 0 and the scene as given both refused: the scene's or the value's fault.
 
-    The scene's own error (the same message without the values, on a key no axis sets) is
-    reported where the scene says it; else the configuration's.
+    The scene's own error (the same message without the values) is reported where the scene
+    says it; else the configuration's.
     """
     plan = replace(plan, space=space_over(plan.campaign, None))  # configuration 0's values
     try:
@@ -193,7 +193,7 @@ def _first_refused(
     except FlickerVideoError as base_exc:
         base_refused = str(base_exc)
     param = getattr(exc, "param", None)
-    if base_refused == str(exc) and blame(plan, param)[1] == 0:
+    if base_refused == str(exc):  # the values change nothing: the scene's own error
         if not isinstance(given, dict):
             load_scene(str(scene_where.file))  # the scene loader's own message
         at = ["scene"] if isinstance(given, dict) else []

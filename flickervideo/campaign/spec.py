@@ -225,7 +225,7 @@ class CampaignFile(SpaceFile):
     description: Text | None = field("free text", None)
     scene: SceneValue = field(  # type: ignore[valid-type]
         "the scene: a file (relative to the campaign file), a shipped scene's name "
-        "(p2020_chart), or the scene itself as a mapping"
+        "(p2020_chart), or the scene itself as a mapping (keys the axes set may be left out)"
     )
     axes: dict[str, CampaignAxisValues] | None = field(  # type: ignore[valid-type]
         "a grid: scene key -> values (numbers, names or true/false, as the key takes), C order "

@@ -94,6 +94,7 @@ def _file_kind(path: str) -> str | None:
     """
     from pathlib import Path
 
+    from ..campaign.load import is_campaign_file
     from ..config.yaml import read_yaml
     from ..errors import FlickerVideoError
 
@@ -103,7 +104,7 @@ def _file_kind(path: str) -> str | None:
         return None
     if not isinstance(data, dict) or not ("axes" in data or "sample" in data):
         return None
-    return "campaign" if "scene" in data else "sweep"
+    return "campaign" if is_campaign_file(data) else "sweep"
 
 
 def _validate_campaign(path: str) -> int:
