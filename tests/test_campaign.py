@@ -233,3 +233,15 @@ def test_the_scenes_own_error_is_reported_where_the_scene_says_it(tmp_path):
     said = error_of(["validate", str(file)])
     assert said.startswith(f"{file}:{line_of(file, 'fps:')}: scene.camera.fps: "), said
     assert "configuration" not in said  # the values change nothing
+
+
+def test_the_fingerprint_is_the_campaigns_not_its_files_layout(tmp_path):
+    campaign = {"name": "same", "scene": SCENE, "axes": {"camera.exposure_ms": [1, 2]}}
+    a = write(tmp_path, campaign, name="a.yaml")
+    b = tmp_path / "b.yaml"
+    b.write_text("# a comment moves every line\n" + a.read_text(encoding="utf-8"), "utf-8")
+    plan_a, plan_b = load_campaign(a), load_campaign(b)
+    assert plan_a.lines != plan_b.lines  # where errors point
+    assert plan_a.fingerprint() == plan_b.fingerprint()  # what --resume compares
+    edited = write(tmp_path, campaign | {"axes": {"camera.exposure_ms": [1, 3]}}, name="c.yaml")
+    assert load_campaign(edited).fingerprint() != plan_a.fingerprint()

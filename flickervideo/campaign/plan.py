@@ -166,8 +166,9 @@ class CampaignPlan:
 
     def fingerprint(self) -> str:
         """A digest of what the renders depend on (the campaign file and the scene's data)."""
-        text = plan_payload(self)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
+        payload = json.loads(plan_payload(self))
+        del payload["origin"], payload["lines"]  # for messages: the file's name and layout
+        return hashlib.sha256(json.dumps(payload).encode()).hexdigest()[:16]
 
     def edited(self, values: dict[str, Any]) -> dict[str, Any]:
         """The scene's data with the swept keys set to ``values`` (by path)."""
