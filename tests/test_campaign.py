@@ -245,3 +245,19 @@ def test_the_fingerprint_is_the_campaigns_not_its_files_layout(tmp_path):
     assert plan_a.fingerprint() == plan_b.fingerprint()  # what --resume compares
     edited = write(tmp_path, campaign | {"axes": {"camera.exposure_ms": [1, 3]}}, name="c.yaml")
     assert load_campaign(edited).fingerprint() != plan_a.fingerprint()
+
+
+def test_each_chunk_checks_its_configurations_before_it_renders(tmp_path, monkeypatch):
+    from flickervideo.campaign import checks
+    from flickervideo.dataset import run_dataset
+
+    # as if the grid were too large to check whole and the pairs missed configuration 2
+    monkeypatch.setattr(checks, "CHECK_ALL", 0)
+    monkeypatch.setattr(checks, "_pairs", lambda space: iter(()))
+    campaign = {"name": "chunks", "scene": SCENE, "formats": ["exr"], "frames": 2,
+                "chunk_size": 2, "axes": {"camera.exposure_ms": [1, 2, -1, 3]}}  # fmt: skip
+    plan = campaign_from_dict(campaign, base=tmp_path)
+    with pytest.raises(SceneError, match=r"-1\.0 in configuration 2 \(camera\.exposure_ms=-1\.0\)"):
+        run_dataset(plan, tmp_path / "out", workers=1)
+    partial = tmp_path / ".out.dataset-partial"  # kept for --resume: the first chunk's renders
+    assert sorted(p.name for p in (partial / "renders").iterdir()) == ["000000", "000001"]
