@@ -405,6 +405,14 @@ class Section(BaseModel):
         return "unknown key"
 
     @classmethod
+    def foreign_key(cls, name: str) -> str | None:
+        """Why ``name``, not a key here, is refused when it is another variant's key, else None.
+
+        A section with variants (a scene's sensor models) names the variant the key belongs to.
+        """
+        return None
+
+    @classmethod
     def valid_keys_label(cls) -> str:
         """How the list of valid keys is introduced in messages."""
         return "valid keys"
@@ -418,6 +426,9 @@ class Section(BaseModel):
             raise fail(f"must be a mapping, got {describe(data)}")
         keys = list(cls.model_fields)
         for name in data:
+            foreign = None if name in keys else cls.foreign_key(str(name))
+            if foreign is not None:
+                raise fail(foreign, key=str(name))
             if name not in keys:
                 hint = nearest(str(name), keys, cutoff=0.5)
                 more = f"; did you mean {hint!r}?" if hint else ""

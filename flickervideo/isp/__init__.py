@@ -17,7 +17,7 @@ physics of light, no files.
 from .demosaic import demosaic
 from .display import TRANSFERS, check_transfer, from_display, to_display
 from .luminance import REC709_WEIGHTS, luminance_plane, rec709_luma
-from .merge import alpha, alpha_merge, check_merge
+from .merge import alpha, alpha_merge, check_merge, paper_merge
 from .pipeline import KIND_CHANNELS, MergeLevels, ToneMapping, isp_planes, tonemapped_codes
 from .tonemap import TONEMAPS, tonemap, tonemap_codes
 from .white_balance import balance, d65_gains
@@ -33,6 +33,7 @@ __all__ = [
     "alpha_merge",
     "balance",
     "check_merge",
+    "paper_merge",
     "check_transfer",
     "d65_gains",
     "demosaic",

@@ -1,6 +1,7 @@
 """The HDR merge: exposures of one frame blended into one linear image.
 
-Exports :func:`alpha`, :func:`alpha_merge`, :func:`alpha_blend` and :func:`check_merge`.
+Exports :func:`alpha`, :func:`alpha_merge`, :func:`alpha_blend`, :func:`check_merge` and
+:func:`paper_merge` (the seed paper pixel's exposures, :mod:`flickervideo.sensor.simple`).
 
 Merge (the seed paper's announced "configurable alpha blend"), chained from the longest exposure
 to the shortest. With x_e the linear signal (DN above black) of exposure e, r_e the ratio of
@@ -28,7 +29,7 @@ import numpy.typing as npt
 from .._checks import check_interval, check_positive
 from ..errors import ParameterError
 
-__all__ = ["alpha", "alpha_blend", "alpha_merge", "check_merge"]
+__all__ = ["alpha", "alpha_blend", "alpha_merge", "check_merge", "paper_merge"]
 
 
 def alpha(x: npt.ArrayLike, *, saturation: float, start: float, end: float) -> npt.NDArray[Any]:
@@ -129,3 +130,36 @@ def alpha_blend(
         a = _weight(signals[i - 1], start * saturations[i - 1], end * saturations[i - 1])
         merged = a * merged + (1.0 - a) * (ratios[i] * signals[i])
     return np.asarray(merged, dtype=np.float64)
+
+
+def paper_merge(
+    signals: Sequence[npt.NDArray[np.float64]],
+    *,
+    exposures_ms: Sequence[Any],
+    sensitivities: Sequence[Any],
+    full_wells: Sequence[Any],
+    start: Any,
+    end: Any,
+) -> npt.NDArray[np.float64]:
+    """The exposures of the seed paper's pixel, most exposed first, merged by the alpha blend.
+
+    One exposure is returned as it is. Otherwise the ratio of exposure e is
+    ``exposure_0 sensitivity_0 / (exposure_e sensitivity_e)`` and its saturation its full well
+    (au after sensitivity, finite for every exposure but the last);
+    :func:`alpha_blend` chains them, so the result is in the first exposure's scale.
+
+    Parameters
+    ----------
+    signals : sequence of (...) float64 ndarray, au after sensitivity
+        Each exposure's output of :func:`~flickervideo.sensor.simple.paper_exposure`,
+        broadcasting together.
+    exposures_ms, sensitivities, full_wells : sequences, one entry per exposure
+        Scalars or arrays broadcasting against the signals.
+    start, end : float or array
+        The blend band, fractions of the longer exposure's full well, 0 < start < end <= 1.
+    """
+    if len(signals) == 1:
+        return signals[0]
+    ref = exposures_ms[0] * sensitivities[0]
+    ratios = [ref / (t * g) for t, g in zip(exposures_ms, sensitivities, strict=True)]
+    return alpha_blend(signals, ratios=ratios, saturations=full_wells, start=start, end=end)

@@ -5,7 +5,8 @@ loop (:mod:`~flickervideo.render.frames`: row integrals, sensor, ISP) and hands 
 the writers of the requested formats (:mod:`flickervideo.io.writers`) and to the manifest
 (:mod:`~flickervideo.render.manifest`), in a folder that appears whole or not at all. With no
 sensor model the pixel value is the seed paper's unit, the integral of the level over the
-exposure in ms times the coverage (a DC level of 1 seen for 11 ms gives 11.0).
+exposure in ms times the coverage (a DC level of 1 seen for 11 ms gives 11.0); the seed paper's
+pixel (``sensor: {model: paper}``) scales, clips and merges that signal.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from .compose import compose, row_integrals
 from .frames import BLOCK_FRAMES, FrameJob, frame_planes, iter_frames, plan_blocks
 from .imaging import AuImaging, Imaging, PhysicalImaging
 from .manifest import MARKER, OUTPUT, ManifestWriter
+from .paper import PaperImaging
 from .parallel import check_threads, default_threads, run_frames
 from .plan import Layer, RenderPlan, plan_render
 from .truth import RoiTruth, roi_ground_truth
@@ -41,6 +43,7 @@ __all__ = [
     "FrameJob",
     "Imaging",
     "Layer",
+    "PaperImaging",
     "PhysicalImaging",
     "RenderPlan",
     "RenderResult",

@@ -54,7 +54,6 @@ def plan_blocks(
     chosen = None if frames is None else np.asarray(frames)
     n_exp = len(plan.scene.camera.exposures_ms)
     size = block_frames(len(plan.sources), plan.shape[0], n_exp)
-    sens = plan.scene.sensitivities
     for start in range(0, n if chosen is None else chosen.size, size):
         # blocks of frame indices made as they are needed: nothing grows with the frame count
         block = (
@@ -63,7 +62,7 @@ def plan_blocks(
             else chosen[start : start + size]
         )
         hb = [row_integrals(plan, block, exposure=e) for e in range(n_exp)]
-        means = None if truth is None else truth.means(hb, sens)
+        means = None if truth is None else plan.imaging.truth_means(truth, hb)
         for j, k in enumerate(block):
             h = tuple(x[:, j, :] for x in hb)
             yield FrameJob(int(k), h, None if means is None else means[j])

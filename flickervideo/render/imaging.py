@@ -40,6 +40,7 @@ from .compose import compose
 
 if TYPE_CHECKING:
     from .plan import RenderPlan
+    from .truth import RoiTruth
 
 __all__ = ["AuImaging", "Imaging", "PhysicalImaging", "physical_imaging"]
 
@@ -93,6 +94,29 @@ class Imaging(abc.ABC):
     def record(self) -> dict[str, Any]:
         """The sections of ``run.json`` that only this imaging has."""
         return {}
+
+    def truth_means(
+        self, truth: RoiTruth, h: list[npt.NDArray[np.float64]]
+    ) -> npt.NDArray[np.float64]:
+        """(F, n_roi, C) exact ROI series of a block of frames from its row integrals (S, F, R).
+
+        By default the exact ROI means of each exposure times its sensitivity (C = E).
+        """
+        return truth.means(h, self.scene.sensitivities)
+
+    @property
+    def truth_columns(self) -> int:
+        """C, the columns of :meth:`truth_means` per ROI."""
+        return len(self.scene.camera.exposures_ms)
+
+    def truth_labels(self, names: Sequence[str]) -> list[str]:
+        """The ``groundtruth.csv`` column of each ROI's series (:attr:`truth_columns` each)."""
+        return list(names)
+
+    @property
+    def truth_series(self) -> str:
+        """What ``groundtruth.csv`` holds, as ``run.json`` records it."""
+        return f"groundtruth.csv: exact ROI mean per frame ({self.unit}, float64)"
 
     def frame_attributes(self, k: int) -> dict[str, Any]:
         """EXR header attributes of frame ``k``."""
@@ -296,6 +320,10 @@ class PhysicalImaging(Imaging):
                 bool(np.max(series[:, e]) >= p.full_well_e) for e, p in enumerate(pixels)
             ],
         }
+
+    def truth_labels(self, names: Sequence[str]) -> list[str]:
+        """Each exposure's column, even with one exposure: ``<roi>.e<N>``."""
+        return [f"{n}.e{e}" for n in names for e in range(len(self.sensor.pixels))]
 
     def record(self) -> dict[str, Any]:  # noqa: D102
         s = self.sensor

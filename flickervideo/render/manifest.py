@@ -102,7 +102,7 @@ class ManifestWriter(Writer):
         self.formats = tuple(formats)
         self.command = command
         cam = plan.scene.camera
-        self.series = np.zeros((cam.frames, len(truth.names), len(cam.exposures_ms)))
+        self.series = np.zeros((cam.frames, len(truth.names), plan.imaging.truth_columns))
 
     def open(self, plan: WritePlan) -> None:  # noqa: D102
         self._write_plan = plan
@@ -153,7 +153,7 @@ class ManifestWriter(Writer):
             "ground_truth": {
                 "start_frame": scene.measure.start_frame,
                 "rois": rois,
-                "series": f"groundtruth.csv: exact ROI mean per frame ({imaging.unit}, float64)",
+                "series": imaging.truth_series,
             },
             "notes": [*self.notes, *fit],
             "threads": self.threads,
@@ -294,13 +294,7 @@ class ManifestWriter(Writer):
 
     def _write_series(self, path: Any) -> None:
         names, series = self.truth.names, self.series
-        n_exp = series.shape[2]
-        # a physical render names each exposure's column, even with one exposure
-        labels = (
-            [f"{n}.e{e}" for n in names for e in range(n_exp)]
-            if self.plan.scene.physical
-            else list(names)
-        )
+        labels = self.plan.imaging.truth_labels(names)
         with open(path, "w", newline="", encoding="utf-8") as fh:
             wr = csv.writer(fh)
             wr.writerow(["frame", *labels])

@@ -3,9 +3,10 @@
 Exports :class:`Layer`, :class:`RenderPlan` and :func:`plan_render`. The plan holds every
 source's weight over its own bounding box (exact coverage in painter's order, the optional lens
 blur: :func:`~flickervideo.optics.layer_weights`), the background's weight times its image, and
-the imaging of the frames (:mod:`~flickervideo.render.imaging`): the paper's arbitrary unit, or
-a physical sensor whose channel weights are folded into the layers so that compositing the row
-integrals gives mean photo-electrons.
+the imaging of the frames (:mod:`~flickervideo.render.imaging`): the paper's arbitrary unit (as
+it is, or through the paper's pixel: :mod:`~flickervideo.render.paper`), or a physical sensor
+whose channel weights are folded into the layers so that compositing the row integrals gives
+mean photo-electrons.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from ..light.base import Light
 from ..optics import layer_weights
 from ..scene.model import Scene
 from .imaging import AuImaging, Imaging, physical_imaging
+from .paper import PaperImaging
 
 __all__ = ["Layer", "RenderPlan", "plan_render"]
 
@@ -87,10 +89,12 @@ def plan_render(scene: Scene) -> RenderPlan:
     names = ("background", *(layer.name for layer in kept))
     sources = (scene.background.light, *(layer.light for layer in kept))
     if scene.sensor is None:
-        return RenderPlan(scene, sources, names, bg, tuple(kept), AuImaging(scene))
-    imaging = physical_imaging(scene, names)
-    per_au = imaging.weights * 1e-3  # the row integrals are in au = level x ms
-    index = imaging.cfa.index_map(cam.height, cam.width)
+        # the paper's pixel images the au path's frames, coverage and row integrals as they are
+        imaging: Imaging = AuImaging(scene) if scene.paper is None else PaperImaging(scene)
+        return RenderPlan(scene, sources, names, bg, tuple(kept), imaging)
+    physical = physical_imaging(scene, names)
+    per_au = physical.weights * 1e-3  # the row integrals are in au = level x ms
+    index = physical.cfa.index_map(cam.height, cam.width)
     bg = (bg * per_au[0][index]).astype(np.float32)
     folded = tuple(
         Layer(
@@ -104,4 +108,4 @@ def plan_render(scene: Scene) -> RenderPlan:
         )
         for s, layer in enumerate(kept, start=1)
     )
-    return RenderPlan(scene, sources, names, bg, folded, imaging)
+    return RenderPlan(scene, sources, names, bg, folded, physical)

@@ -30,6 +30,7 @@ from ..metrics.roi import ROI
 from .camera import build_camera, check_hdr_order
 from .limits import check_limits
 from .model import Background, Camera, LightPatch, Scene
+from .paper import build_paper
 from .physical import build_sensor, spectral_radiance
 from .rois import background_roi, inner_roi
 from .sources import SOURCE_MODELS
@@ -56,11 +57,12 @@ def build_scene(
     spec: SceneFile, where: Where, *, base: Path, default_name: str, path: Path | None
 ) -> Scene:
     """Build the scene a validated file describes (see the module docstring for the checks)."""
-    physical = spec.sensor is not None
+    physical = spec.physical
     if not physical:
         _refuse_physical_keys(spec, where)
     camera = build_camera(spec, where)
     sensor = build_sensor(spec, where, base) if physical else None
+    paper = build_paper(spec, where) if spec.paper is not None else None
     if spec.hdr is not None:
         check_hdr_order(spec.hdr, where)
     background = _background(spec, where, base, camera, physical)
@@ -108,6 +110,7 @@ def build_scene(
         lights=lights,
         rois=rois,
         sensor=sensor,
+        paper=paper,
         base=base,
         path=path,
     )
@@ -121,8 +124,12 @@ def _source_spec(light: Light) -> Any:
 
 def _refuse_physical_keys(spec: SceneFile, where: Where) -> None:
     """Without a sensor, physical keys would be silently ignored: refuse them by name."""
-    if spec.hdr is not None:
-        raise where.error(["hdr"], "needs a sensor section (HDR exposures are merged in DN)")
+    if spec.hdr is not None and spec.paper is None:
+        raise where.error(
+            ["hdr"],
+            "needs a sensor section (HDR exposures are merged in DN, or in au with sensor "
+            "model: paper)",
+        )
     for key in ("f_number", "transmittance"):
         if _given(spec.optics, key):
             raise where.error(

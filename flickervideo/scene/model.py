@@ -24,7 +24,7 @@ from ..sensor.pixel import PixelParams
 from ..timing import ExposureTiming
 from .spec import HDRSpec, MeasureSpec, OpticsSpec, OutputSpec, SceneFile
 
-__all__ = ["ROI", "Background", "Camera", "LightPatch", "Scene", "Sensor"]
+__all__ = ["ROI", "Background", "Camera", "LightPatch", "PaperSensor", "Scene", "Sensor"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -118,6 +118,23 @@ class Sensor:
 
 
 @dataclass(frozen=True, kw_only=True)
+class PaperSensor:
+    """The seed paper's pixel (``sensor: {model: paper}``), resolved per exposure.
+
+    ``gains`` are each exposure's sensitivity times the sensor's, ``full_wells_au`` each
+    exposure's clip level (au after its gain, ``inf``: none), ``noise`` (electrons per au, read
+    noise e-) or None, ``merge`` the (start, end) of the alpha blend (used with several
+    exposures), ``seed`` the seed of the noise.
+    """
+
+    gains: tuple[float, ...]
+    full_wells_au: tuple[float, ...]
+    noise: tuple[float, float] | None
+    merge: tuple[float, float]
+    seed: int
+
+
+@dataclass(frozen=True, kw_only=True)
 class Scene:
     """A validated scene.
 
@@ -136,6 +153,7 @@ class Scene:
     lights: tuple[LightPatch, ...]
     rois: tuple[ROI, ...]
     sensor: Sensor | None = None
+    paper: PaperSensor | None = None
     base: Path = field(default=Path("."), repr=False, compare=False)
     path: Path | None = None
     notes: tuple[str, ...] = ()
@@ -167,7 +185,10 @@ class Scene:
 
     @property
     def physical(self) -> bool:
-        """True when the scene has a sensor: signals in electrons and DN, not au."""
+        """True when the scene has a physical sensor: signals in electrons and DN, not au.
+
+        A scene with the paper's pixel (:attr:`paper`) is not physical: its signal is au.
+        """
         return self.sensor is not None
 
     @property

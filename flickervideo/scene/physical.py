@@ -16,7 +16,8 @@ from ..sensor.adc import ADC
 from ..sensor.cfa import CFA
 from ..sensor.pixel import PixelParams
 from .model import Sensor
-from .spec import SceneFile
+from .paper import check_exposure_wells
+from .spec import SceneFile, SensorSpec
 
 __all__ = ["build_sensor", "spectral_radiance"]
 
@@ -26,7 +27,8 @@ def build_sensor(spec: SceneFile, where: Where, base: Path) -> Sensor:
     from ..spectral import filter_transmittance, quantum_efficiency  # heavy: colour-science
 
     s = spec.sensor
-    assert s is not None
+    assert isinstance(s, SensorSpec)
+    check_exposure_wells(spec, where)
 
     def at(*keys: Key) -> list[Key]:
         return ["sensor", *keys]

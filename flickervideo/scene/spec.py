@@ -15,7 +15,15 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import ConfigDict, Field, create_model, model_validator
+from pydantic import (
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    WithJsonSchema,
+    create_model,
+    model_validator,
+)
 
 from ..config.fields import (
     CurveSpec,
@@ -26,6 +34,7 @@ from ..config.fields import (
     Name,
     Number,
     NumberOrAuto,
+    NumberOrInf,
     Point,
     QESpec,
     Section,
@@ -58,7 +67,10 @@ __all__ = [
     "MeasureSpec",
     "MergeSpec",
     "OpticsSpec",
+    "SENSOR_MODELS",
     "OutputSpec",
+    "PaperNoiseSpec",
+    "PaperSensorSpec",
     "RoiSpec",
     "SceneFile",
     "SensorSpec",
@@ -318,10 +330,34 @@ class FiltersSpec(Section):
 
 _P = TYPICAL_PIXEL
 
+#: The sensor models of a scene's ``sensor:`` section, by ``model:`` (physical when omitted).
+SENSOR_MODELS = ("physical", "paper")
+
+
+def _model_key(name: str) -> Any:
+    """``model:`` of one sensor model: any model's name passes the check (whose message lists
+    them all; the section's variant is picked before), the schema holds this one's."""
+    return Annotated[choice(SENSOR_MODELS), WithJsonSchema({"type": "string", "enum": [name]})]
+
+
+def _foreign(name: str, mine: str, theirs: type[Section]) -> str | None:
+    """The message for a key of the other sensor model given to model ``mine``."""
+    if name not in theirs.model_fields or name == "model":
+        return None
+    other = next(m for m in SENSOR_MODELS if m != mine)
+    return (
+        f"is a key of sensor model {other!r}, not of model {mine!r} (keys of {mine!r}: "
+        f"{', '.join(_KEYS[mine])})"
+    )
+
 
 class SensorSpec(Section):
     """A physical sensor: spectra, CFA, noise, ADC (defaults: a typical automotive pixel)."""
 
+    model: _model_key("physical") | None = field(  # type: ignore[valid-type]
+        "sensor model: physical (the default: this section) or paper (the seed paper's pixel)",
+        None,
+    )
     pixel_pitch_um: Number = field("pixel pitch, um", 3.0, gt=0)
     cfa: Label = field(
         "colour filter array: RGGB, GRBG, GBRG, BGGR, RCCC, RCCB, RCCG, RGBC, mono, or a custom "
@@ -350,6 +386,66 @@ class SensorSpec(Section):
     )
     adc: ADCSpec = field("analogue-to-digital conversion", ADCSpec)
 
+    @classmethod
+    def foreign_key(cls, name: str) -> str | None:  # noqa: D102
+        return _foreign(name, "physical", PaperSensorSpec)
+
+
+class PaperNoiseSpec(Section):
+    """Shot and read noise of the paper pixel (the sweep's ``pixel.noise``, seeded per frame)."""
+
+    electrons_per_au: Number = field(
+        "photo-electrons per au of signal: shot noise is Poisson(x e_per_au) / e_per_au", gt=0
+    )
+    read_noise_e: Number = field("read noise, e- rms (normal)", 0.0, ge=0)
+
+
+class PaperSensorSpec(Section):
+    """The seed paper's pixel: a sensitivity and a full-well clip in au, optional noise.
+
+    The signal is the au of a scene without a sensor (the light's integral over each row's
+    exposure, level x ms, times coverage), scaled by the sensitivity, noisy, clipped.
+    """
+
+    model: _model_key("paper") = field(  # type: ignore[valid-type]
+        "sensor model: paper (the seed paper's pixel)"
+    )
+    sensitivity: Number = field("scale of the signal, au per au", 1.0, gt=0)
+    full_well_au: NumberOrInf = field(
+        "clip level, au after sensitivity (.inf: none)", float("inf"), gt=0
+    )
+    noise: PaperNoiseSpec | None = field("shot and read noise (omit: noiseless)", None)
+    seed: Integer | None = field(
+        "seed of the noise (default: the scene's seed)", None, ge=0
+    )
+
+    @classmethod
+    def foreign_key(cls, name: str) -> str | None:  # noqa: D102
+        return _foreign(name, "paper", SensorSpec)
+
+
+_KEYS = {"physical": tuple(SensorSpec.model_fields), "paper": tuple(PaperSensorSpec.model_fields)}
+
+
+def _sensor_model(value: Any) -> str | None:
+    """The variant of a ``sensor:`` value: its ``model``, physical when omitted."""
+    if isinstance(value, Section):
+        return "paper" if isinstance(value, PaperSensorSpec) else "physical"
+    if not isinstance(value, dict):
+        return "physical"  # the physical section says what it must be
+    # an unknown model goes to the physical section, whose model key lists the models
+    return "paper" if value.get("model") == "paper" else "physical"
+
+
+#: A scene's ``sensor:``: the physical model (default) or the seed paper's pixel. Every value
+#: picks a variant (a bad one is the physical section's to refuse), so the union needs no
+#: message of its own; the tags, ``<name>``, stay out of key paths as
+#: :func:`~flickervideo.config.fields.one_of_shapes`' do.
+SensorModel = Annotated[
+    Annotated[SensorSpec, Tag("<physical>")] | Annotated[PaperSensorSpec, Tag("<paper>")],
+    Discriminator(lambda v: f"<{_sensor_model(v)}>"),
+]
+
 
 class HDRExposureSpec(Section):
     """One exposure of a multi-exposure row."""
@@ -357,7 +453,13 @@ class HDRExposureSpec(Section):
     exposure_ms: Number = field("exposure time, ms", gt=0)
     sensitivity: Number = field("relative sensitivity (gain) of this exposure", 1.0, gt=0)
     full_well_e: Number | None = field(
-        "full well of this exposure, e- (default: the sensor's)", None, gt=0
+        "full well of this exposure, e- (default: the sensor's; physical model)", None, gt=0
+    )
+    full_well_au: NumberOrInf | None = field(
+        "clip level of this exposure, au after its sensitivity (default: the sensor's; paper "
+        "model)",
+        None,
+        gt=0,
     )
 
 
@@ -374,7 +476,7 @@ class MergeSpec(Section):
 
 
 class HDRSpec(Section):
-    """Multi-exposure HDR (needs a sensor)."""
+    """Multi-exposure HDR (needs a sensor: physical, merged in DN, or paper, merged in au)."""
 
     exposures: Annotated[list[HDRExposureSpec], Field(min_length=1)] = field(
         "exposures, longest first"
@@ -406,8 +508,11 @@ class SceneFile(Section):
     seed: Integer = field("seed of every random generator of a run", 0, ge=0)
     camera: CameraSpec = field("sensor geometry and timing")
     optics: OpticsSpec = field("optics", OpticsSpec)
-    sensor: SensorSpec | None = field(
-        "a physical sensor: spectra, CFA, noise, ADC (omit for the paper's arbitrary unit)", None
+    sensor: SensorModel | None = field(  # type: ignore[valid-type]
+        "the sensor: model physical (default: spectra, CFA, noise, ADC) or paper (the seed "
+        "paper's pixel: sensitivity, full well in au, noise); omit for the paper's arbitrary "
+        "unit as it is",
+        None,
     )
     hdr: HDRSpec | None = field("multi-exposure HDR (needs a sensor)", None)
     background: BackgroundSpec = field("the background", BackgroundSpec)
@@ -429,5 +534,10 @@ class SceneFile(Section):
 
     @property
     def physical(self) -> bool:
-        """True with a sensor section: signals in electrons and DN, not the paper's au."""
-        return self.sensor is not None
+        """True with a physical sensor: signals in electrons and DN, not the paper's au."""
+        return isinstance(self.sensor, SensorSpec)
+
+    @property
+    def paper(self) -> PaperSensorSpec | None:
+        """The seed paper's pixel, when the sensor section declares ``model: paper``."""
+        return self.sensor if isinstance(self.sensor, PaperSensorSpec) else None

@@ -36,7 +36,7 @@ from .pixel import (
     saturation_dn,
 )
 from .poisson_table import POISSON_TABLE_LIMIT, poisson
-from .simple import apply_full_well, apply_sensitivity, check_full_well
+from .simple import apply_full_well, apply_sensitivity, check_full_well, paper_exposure, paper_noise
 
 __all__ = [
     "ADC",

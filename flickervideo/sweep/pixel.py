@@ -8,8 +8,12 @@ Exports :class:`Batch` and :func:`series`. For b configurations at once, with ar
 2. the light's exact integral over each window, in the paper's unit (level x ms), averaged over
    the ROI's rows (one row: taken as it is);
 3. the pixel of each exposure: its gain (the pixel's sensitivity x the exposure's), optional shot
-   and read noise (in electrons, seeded per configuration id), the full-well clip;
-4. with several exposures, the alpha blend of :func:`~flickervideo.isp.alpha_blend`.
+   and read noise (in electrons, seeded per configuration id), the full-well clip
+   (:func:`~flickervideo.sensor.simple.paper_exposure`);
+4. with several exposures, the alpha blend (:func:`~flickervideo.isp.merge.paper_merge`).
+
+Steps 3 and 4 are the functions a scene's ``sensor: {model: paper}`` renders with
+(:mod:`flickervideo.render.paper`): the sweep and the render are one camera.
 
 A reference patch goes through the same pixel: :func:`references` gives the signal a DC light
 of a given level makes, exposure by exposure and merged.
@@ -23,9 +27,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ..isp.merge import alpha_blend
+from ..isp.merge import paper_merge
 from ..light.base import Light
 from ..sensor.hdr import sequential_offsets
+from ..sensor.simple import clip_full_well, paper_noise, scale
 from ..timing import window_start
 
 __all__ = ["Batch", "hdr_offsets", "reference_signal", "saturation_level", "series"]
@@ -119,10 +124,7 @@ def _noisy(x: FloatArray, batch: Batch, e: int) -> FloatArray:
     out = np.empty_like(x)
     for i, cid in enumerate(batch.ids):
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(int(cid), e)))
-        electrons = rng.poisson(np.maximum(k[i] * x[i], 0.0)).astype(np.float64)
-        if sigma[i] > 0:
-            electrons += sigma[i] * rng.standard_normal(x.shape[1:])
-        out[i] = electrons / k[i]
+        out[i] = paper_noise(x[i], electrons_per_au=k[i], read_noise_e=sigma[i], rng=rng)
     return out
 
 
@@ -136,12 +138,11 @@ def series(light: Light, batch: Batch) -> FloatArray:
     signal = au[:, 0] if au.shape[1] == 1 else au.mean(axis=1)  # (b, E, F)
     per_exposure = []
     for e in range(signal.shape[1]):
-        g, fw = _col(batch.gains[e]), _col(batch.full_wells[e])
-        # a gain of 1 and an infinite well change no bit: skip their passes over the series
-        x = signal[:, e] if isinstance(g, float) and g == 1.0 else g * signal[:, e]
+        # the steps of sensor.simple.paper_exposure, with one noise stream per configuration
+        x = scale(signal[:, e], _col(batch.gains[e]))
         if batch.noise is not None:
             x = _noisy(x, batch, e)
-        per_exposure.append(x if isinstance(fw, float) and fw == np.inf else np.minimum(x, fw))
+        per_exposure.append(clip_full_well(x, _col(batch.full_wells[e])))
     return _merged(per_exposure, batch)
 
 
@@ -149,13 +150,15 @@ def _merged(per_exposure: list[FloatArray], batch: Batch) -> FloatArray:
     if len(per_exposure) == 1:
         return per_exposure[0]
     assert batch.merge is not None
-    ref = batch.exposures_ms[0] * np.asarray(batch.gains[0])
-    ratios = [_col(ref / (t * np.asarray(g))) for t, g in zip(batch.exposures_ms, batch.gains,
-                                                               strict=True)]  # fmt: skip
-    sats = [_col(fw) for fw in batch.full_wells]
     start, end = batch.merge
-    return alpha_blend(per_exposure, ratios=ratios, saturations=sats, start=_col(start),
-                       end=_col(end))  # fmt: skip
+    return paper_merge(
+        per_exposure,
+        exposures_ms=[_col(t) for t in batch.exposures_ms],
+        sensitivities=[_col(g) for g in batch.gains],
+        full_wells=[_col(fw) for fw in batch.full_wells],
+        start=_col(start),
+        end=_col(end),
+    )
 
 
 def _col(value: Any) -> Any:
