@@ -130,12 +130,14 @@ def _refuse_physical_keys(spec: SceneFile, where: Where) -> None:
             "needs a sensor section (HDR exposures are merged in DN, or in au with sensor "
             "model: paper)",
         )
+    # with the paper's pixel the scene has a sensor section, of the model with no physics
+    fix = "remove it or add sensor:" if spec.paper is None else "not to sensor model 'paper'"
     for key in ("f_number", "transmittance"):
         if _given(spec.optics, key):
             raise where.error(
                 ["optics", key],
                 "applies only to a scene with a sensor section (the camera equation, "
-                "physical units); remove it or add sensor:",
+                f"physical units); {fix}",
             )
     places: list[tuple[list[Key], Section]] = [(["background"], spec.background)]
     places += [(["lights", i], e) for i, e in enumerate(spec.lights)]
@@ -144,8 +146,7 @@ def _refuse_physical_keys(spec: SceneFile, where: Where) -> None:
             if getattr(entry, key) is not None:
                 raise where.error(
                     [*parts, key],
-                    "applies only to a scene with a sensor section (physical units); remove it "
-                    "or add sensor:",
+                    f"applies only to a scene with a sensor section (physical units); {fix}",
                 )
 
 

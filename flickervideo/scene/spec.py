@@ -43,6 +43,8 @@ from ..config.fields import (
     choice,
     field,
 )
+from .._checks import is_not_one_of, nearest
+from ..config.messages import fail
 from ..config.schema import exactly_one
 from ..errors import ParameterError
 from ..io.writers import PRODUCTS, WRITERS, Option, Options
@@ -389,6 +391,17 @@ class SensorSpec(Section):
     @classmethod
     def foreign_key(cls, name: str) -> str | None:  # noqa: D102
         return _foreign(name, "physical", PaperSensorSpec)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_model(cls, data: Any) -> Any:
+        # an unknown model comes here (the union's default variant): name it before its keys
+        model = data.get("model") if isinstance(data, dict) else None
+        if model is not None and model not in SENSOR_MODELS:
+            hint = nearest(str(model), SENSOR_MODELS)
+            more = f"(did you mean {hint!r}?)" if hint else ""
+            raise fail(is_not_one_of(model, SENSOR_MODELS, more=more), key="model")
+        return data
 
 
 class PaperNoiseSpec(Section):
