@@ -72,8 +72,8 @@ def _scene(sensor, *, hdr=None, camera=None, lights=None, seed=0, rois=None):
         "seed": seed,
         "camera": cam | (camera or {}),
         "lights": lights or [{"name": "led", "rect": [0, 0, 6, 4], "source": PWM}],
-        "rois": rois or [{"name": f"row{r}", "x": 1, "y": r, "width": 4, "height": 1}
-                         for r in range(4)],
+        "rois": rois
+        or [{"name": f"row{r}", "x": 1, "y": r, "width": 4, "height": 1} for r in range(4)],
         "output": {"formats": ["exr"]},
     }
     if sensor is not None:  # (sensor: null is a physical sensor with every default)
@@ -185,13 +185,15 @@ def test_hdr_merge_equals_the_sweep_engines_series(tmp_path):
 
 
 # -- noise: the closed form, and reproducibility -------------------------------------------------
+DC = {"kind": "constant", "level": 0.5}
+
+
 def _dc_scene(seed=0, noise=None):
     noise = noise or {"electrons_per_au": 20.0, "read_noise_e": 3.0}
     return _scene(
         {"model": "paper", "noise": noise},
         camera={"width": 64, "height": 64, "frames": 5, "exposure_ms": 10.0},
-        lights=[{"name": "dc", "rect": [0, 0, 64, 64], "source": {"kind": "constant",
-                                                                   "level": 0.5}}],  # fmt: skip
+        lights=[{"name": "dc", "rect": [0, 0, 64, 64], "source": DC}],
         rois=[{"name": "all", "x": 0, "y": 0, "width": 64, "height": 64}],
         seed=seed,
     )

@@ -42,6 +42,8 @@ def build_paper(spec: SceneFile, where: Where) -> PaperSensor:
     assert isinstance(s, PaperSensorSpec)
     check_exposure_wells(spec, where)
     hdr = spec.hdr
+    gains: tuple[float, ...]
+    wells: tuple[float, ...]
     if hdr is None:
         gains, wells = (s.sensitivity,), (s.full_well_au,)
         merge = (0.8, 0.95)  # unused with one exposure: the HDR section's defaults

@@ -4,7 +4,8 @@ Contract: pure functions of arrays and frozen parameter objects; no scene, no fi
 comes from generators keyed by (seed, frame, exposure).
 
 - :mod:`~flickervideo.sensor.simple`: the seed paper's pixel (sensitivity as a scale, full well
-  as a clip), in the paper's arbitrary unit;
+  as a clip, optional shot and read noise), in the paper's arbitrary unit: what a sweep and a
+  scene's ``sensor: {model: paper}`` compute;
 - :mod:`~flickervideo.sensor.pixel`, :mod:`~flickervideo.sensor.noise`,
   :mod:`~flickervideo.sensor.adc`: the physical chain of EMVA 1288 (PRNU, dark current, shot,
   read, DSNU and row noise, full well, ADC and companding);
@@ -64,6 +65,8 @@ __all__ = [
     "linear_dn",
     "linear_saturation",
     "mosaic",
+    "paper_exposure",
+    "paper_noise",
     "poisson",
     "saturation_code",
     "saturation_dn",

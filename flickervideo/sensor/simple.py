@@ -27,7 +27,6 @@ metrics*, section "Photo-diode model".
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -181,4 +180,3 @@ def paper_exposure(
         assert rng is not None, "noise needs a generator"
         y = paper_noise(y, electrons_per_au=noise[0], read_noise_e=noise[1], rng=rng)
     return clip_full_well(y, full_well)
-
