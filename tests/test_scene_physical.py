@@ -432,6 +432,7 @@ def _types(schema: dict[str, Any]) -> list[str]:
 def _schema_defaults_checked(schema: dict[str, Any], resolved: dict[str, Any], path: str) -> int:
     checked = 0
     for name, sub in schema.get("properties", {}).items():
+        sub = sub.get("else", sub)  # a section with variants: its default one (physical sensor)
         if "default" in sub and not (path == "" and name == "lights"):  # the scene has a light
             assert resolved[name] == sub["default"], f"{path}.{name}"
             checked += 1
@@ -739,7 +740,7 @@ def test_without_hdr_the_camera_exposure_is_required(tmp_path):
         ("sensitivity: 0.5,", "sensitivity: 0,", r"hdr\.exposures\[1\]\.sensitivity: must be > 0"),
         ("{exposure_ms: 16}", "{exposure: 16}",
          r"hdr\.exposures\[0\]\.exposure: unknown key; did you mean 'exposure_ms'\? \(valid "
-         r"keys: exposure_ms, sensitivity, full_well_e\)"),
+         r"keys: exposure_ms, sensitivity, full_well_e, full_well_au\)"),
         ("  exposures:\n", "  exposure:\n",
          r"hdr\.exposure: unknown key; did you mean 'exposures'\? \(valid keys: exposures, timing, "
          r"gap_us, offsets_ms, merge\)"),
@@ -909,7 +910,9 @@ def test_hdr_without_a_sensor_is_refused(tmp_path):
     load_raises(
         tmp_path,
         text,
-        _where(text, "hdr:", "hdr") + r"needs a sensor section \(HDR exposures are merged in DN\)",
+        _where(text, "hdr:", "hdr")
+        + r"needs a sensor section \(HDR exposures are merged in DN, or in au with sensor model: "
+        r"paper\)",
     )
 
 
@@ -975,7 +978,7 @@ def test_luminance_and_radiance_together_are_refused(tmp_path):
     ("old", "new", "path", "hint", "valid"),
     [
         ("full_well_e: 20000", "ful_well_e: 20000", "sensor.ful_well_e", "full_well_e",
-         "pixel_pitch_um, cfa, qe, filters, full_well_e, read_noise_e, dark_current_e_per_s, "
+         "model, pixel_pitch_um, cfa, qe, filters, full_well_e, read_noise_e, dark_current_e_per_s, "
          "temperature_c, dark_doubling_c, prnu, dsnu_e, row_noise_e, noise, seed, adc"),
         ("read_noise_e: 3.5", "read_nosie_e: 3.5", "sensor.read_nosie_e", "read_noise_e", None),
         ("f_number: 2.8", "f_numbr: 2.8", "optics.f_numbr", "f_number",
@@ -1124,13 +1127,15 @@ def test_validate_as_a_module_subprocess(tmp_path):
 
 
 def test_schema_documents_the_sensor_keys():
-    sensor = json_schema()["properties"]["sensor"]
+    # the physical model is the sensor section's default variant (the paper model is its
+    # "then": test_paper_sensor.py)
+    sensor = json_schema()["properties"]["sensor"]["else"]
     # null is a sensor with every default ("sensor:" alone in a file)
     assert sensor["type"] == ["object", "null"] and sensor["additionalProperties"] is False
     assert "required" not in sensor
     p = sensor["properties"]
     assert list(p) == [
-        "pixel_pitch_um", "cfa", "qe", "filters", "full_well_e", "read_noise_e",
+        "model", "pixel_pitch_um", "cfa", "qe", "filters", "full_well_e", "read_noise_e",
         "dark_current_e_per_s", "temperature_c", "dark_doubling_c", "prnu", "dsnu_e",
         "row_noise_e", "noise", "seed", "adc",
     ]  # fmt: skip
@@ -1162,7 +1167,9 @@ def test_schema_documents_optics_hdr_and_photometry():
     assert "sensor" in hdr["description"]
     ex = hdr["properties"]["exposures"]
     assert ex["minItems"] == 1 and ex["items"]["required"] == ["exposure_ms"]
-    assert set(ex["items"]["properties"]) == {"exposure_ms", "sensitivity", "full_well_e"}
+    assert set(ex["items"]["properties"]) == {
+        "exposure_ms", "sensitivity", "full_well_e", "full_well_au"
+    }  # fmt: skip
     assert ex["items"]["properties"]["full_well_e"]["exclusiveMinimum"] == 0
     assert hdr["properties"]["timing"]["enum"] == ["sequential", "simultaneous", "explicit"]
     assert hdr["properties"]["gap_us"]["minimum"] == 0
@@ -1190,7 +1197,8 @@ def test_cli_schema_prints_the_physical_keys():
     printed = json.loads(out)
     assert printed == json_schema()
     assert (
-        printed["properties"]["sensor"]["properties"]["adc"]["properties"]["bits"]["maximum"] == 24
+        printed["properties"]["sensor"]["else"]["properties"]["adc"]["properties"]["bits"]["maximum"]
+        == 24
     )
     assert "exposures" in printed["properties"]["hdr"]["properties"]
 
@@ -1249,9 +1257,9 @@ def test_json_schema_rejects_bad_physical_scenes(validator, old, new, path, word
 
 def test_json_schema_defaults_match_the_documented_values():
     p = json_schema()["properties"]
-    sensor = {k: v.get("default") for k, v in p["sensor"]["properties"].items()}
+    sensor = {k: v.get("default") for k, v in p["sensor"]["else"]["properties"].items()}
     assert sensor == {
-        "pixel_pitch_um": 3.0, "cfa": "RGGB", "qe": "silicon", "filters": None,
+        "model": None, "pixel_pitch_um": 3.0, "cfa": "RGGB", "qe": "silicon", "filters": None,
         "full_well_e": 10000.0, "read_noise_e": 2.0, "dark_current_e_per_s": 10.0,
         "temperature_c": 25.0, "dark_doubling_c": 6.5, "prnu": 0.005, "dsnu_e": 1.0,
         "row_noise_e": 0.0, "noise": True, "seed": None, "adc": None,

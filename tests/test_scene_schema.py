@@ -47,7 +47,7 @@ _KNOWN = {
     "$schema", "$id", "$defs", "$ref", "title", "description", "default",
     "type", "properties", "required", "additionalProperties", "items", "minItems", "maxItems",
     "enum", "const", "anyOf", "oneOf", "minimum", "exclusiveMinimum", "maximum",
-    "exclusiveMaximum", "minLength", "maxLength", "pattern", "allOf", "not",
+    "exclusiveMaximum", "minLength", "maxLength", "pattern", "allOf", "not", "if", "then", "else",
 }  # fmt: skip
 
 
@@ -58,7 +58,7 @@ def _keywords(schema: Any, out: set[str]) -> set[str]:
             if k in ("properties", "$defs"):
                 for sub in v.values():
                     _keywords(sub, out)
-            elif k in ("items", "additionalProperties", "not"):
+            elif k in ("items", "additionalProperties", "not", "if", "then", "else"):
                 _keywords(v, out)
             elif k in ("anyOf", "oneOf", "allOf"):
                 for sub in v:
@@ -129,9 +129,10 @@ def test_every_object_of_the_schema_is_closed():
     objs = list(_objects(json_schema()))
     # the scene, camera, optics, background, a light, its circle, an ROI, measure, output,
     # output.display, output.video; sensor, sensor.filters, sensor.adc, hdr, an hdr exposure,
-    # hdr.merge; the mapping forms of the spectral specs (background and light spectrum: 3
-    # each, cct_k, peak_nm + fwhm_nm, csv; sensor qe and 8 filters: csv); one per light kind
-    assert len(objs) == 11 + 6 + 2 * 3 + 1 + 8 + len(KINDS)
+    # hdr.merge; the paper sensor model and its noise; the mapping forms of the spectral specs
+    # (background and light spectrum: 3 each, cct_k, peak_nm + fwhm_nm, csv; sensor qe and 8
+    # filters: csv); one per light kind
+    assert len(objs) == 11 + 6 + 2 + 2 * 3 + 1 + 8 + len(KINDS)
     for path, obj in objs:
         assert obj.get("additionalProperties") is False, path
 

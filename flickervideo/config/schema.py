@@ -113,9 +113,12 @@ def _null_is_empty(node: Any) -> None:
         return
     if not isinstance(node, dict):
         return
-    for sub in node.get("properties", {}).values():
-        if sub.get("type") == "object" and "properties" in sub and "required" not in sub:
-            sub["type"] = ["object", "null"]  # a section (not a free mapping: axes, ranges)
+    for key in node.get("properties", {}).values():
+        # a section with variants (``if``/``then``/``else``: a scene's sensor models) is its
+        # variants: the one a null takes (the default, ``else``) may be null
+        for sub in (key, key.get("else", {})):
+            if sub.get("type") == "object" and "properties" in sub and "required" not in sub:
+                sub["type"] = ["object", "null"]  # a section (not a free mapping: axes, ranges)
     for v in node.values():
         _null_is_empty(v)
 

@@ -12,7 +12,14 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import Discriminator, Field, Tag, WithJsonSchema, model_validator
+from pydantic import (
+    Discriminator,
+    Field,
+    GetJsonSchemaHandler,
+    Tag,
+    WithJsonSchema,
+    model_validator,
+)
 
 from .._checks import is_not_one_of, nearest
 from ..config.fields import (
@@ -38,6 +45,7 @@ __all__ = [
     "FiltersSpec",
     "PaperNoiseSpec",
     "PaperSensorSpec",
+    "OptionalSensorModel",
     "SensorModel",
     "SensorSpec",
 ]
@@ -197,6 +205,27 @@ def _sensor_model(value: Any) -> str | None:
     return "paper" if value.get("model") == "paper" else "physical"
 
 
+class _ModelSchema:
+    """The JSON Schema of an optional :data:`SensorModel`: if model is paper, else physical.
+
+    ``if`` a mapping gives ``model: paper`` ``then`` the paper model's section ``else`` the
+    physical one's, which may be null (a section with every default): the variant the loader
+    picks, so that a validator reports the errors of the model meant (a ``oneOf`` would say only
+    that neither matched).
+    """
+
+    def __get_pydantic_json_schema__(self, core: Any, handler: GetJsonSchemaHandler) -> Any:
+        out = handler(core)
+        options = out.get("anyOf", [out])
+        physical, paper = next(o["oneOf"] for o in options if "oneOf" in o)
+        paper_model = {"required": ["model"], "properties": {"model": {"const": "paper"}}}
+        return {
+            "if": paper_model | {"not": {"type": "null"}},
+            "then": paper,
+            "else": physical,
+        }
+
+
 #: A scene's ``sensor:``: the physical model (default) or the seed paper's pixel. Every value
 #: picks a variant (a bad one is the physical section's to refuse), so the union needs no
 #: message of its own; the tags, ``<name>``, stay out of key paths as
@@ -205,3 +234,5 @@ SensorModel = Annotated[
     Annotated[SensorSpec, Tag("<physical>")] | Annotated[PaperSensorSpec, Tag("<paper>")],
     Discriminator(lambda v: f"<{_sensor_model(v)}>"),
 ]
+#: :data:`SensorModel` or null (no sensor), with its JSON Schema (:class:`_ModelSchema`).
+OptionalSensorModel = Annotated[SensorModel | None, _ModelSchema()]

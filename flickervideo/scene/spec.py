@@ -48,9 +48,9 @@ from .sensor_spec import (
     SENSOR_MODELS,
     ADCSpec,
     FiltersSpec,
+    OptionalSensorModel,
     PaperNoiseSpec,
     PaperSensorSpec,
-    SensorModel,
     SensorSpec,
 )
 from .sources import Source
@@ -356,7 +356,7 @@ class SceneFile(Section):
     seed: Integer = field("seed of every random generator of a run", 0, ge=0)
     camera: CameraSpec = field("sensor geometry and timing")
     optics: OpticsSpec = field("optics", OpticsSpec)
-    sensor: SensorModel | None = field(
+    sensor: OptionalSensorModel = field(
         "the sensor: model physical (default: spectra, CFA, noise, ADC) or paper (the seed "
         "paper's pixel: sensitivity, full well in au, noise); omit for the paper's arbitrary "
         "unit as it is",
