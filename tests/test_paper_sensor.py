@@ -31,7 +31,7 @@ from scipy import integrate
 from flickervideo.isp import alpha_merge
 from flickervideo.light import from_dict
 from flickervideo.render import render
-from flickervideo.scene import scene_from_dict
+from flickervideo.scene import load_scene, scene_from_dict, scene_path
 from flickervideo.sweep.pixel import Batch, hdr_offsets, series
 
 PWM = {
@@ -300,3 +300,22 @@ def test_a_physical_sensor_refuses_the_paper_keys(tmp_path):
     assert rc == 2
     assert "sensor.full_well_au: is a key of sensor model 'paper', not of model 'physical'" in err
     assert len(err.splitlines()) == 1
+
+
+# -- the shipped example ------------------------------------------------------------------------
+def test_the_shipped_paper_hdr_scene_shows_the_merge_artefact_its_comment_describes(tmp_path):
+    scene = load_scene(scene_path("paper_hdr"))
+    assert scene.paper is not None and scene.sensor is None
+    assert scene.paper.full_wells_au == (4.0, 100.0) and scene.paper.noise == (100.0, 2.0)
+    render(scene, tmp_path / "r", formats=["exr"])
+    record = json.loads((tmp_path / "r" / "run.json").read_text(encoding="utf-8"))
+    lamp = next(r for r in record["ground_truth"]["rois"] if r["name"] == "lamp")
+    # 11 ms x 0.2 x level 5 = 11 au on average saturates the 4 au long exposure; the short
+    # exposure's 0.6875 ms x 5 x 0.2 = 0.69 au does not reach its 100 au
+    assert lamp["light_mean_au"][0] == pytest.approx(11.0, rel=0.01)
+    assert lamp["saturates"] == [True, False]
+    # the merged exact series flickers fully (FMI 1: frames where the short exposure misses
+    # every pulse are 0) where the long exposure alone holds two or three pulses (FMI 0.17)
+    assert lamp["fmi"] == pytest.approx(1.0) and lamp["min_au"] == 0.0
+    long = _truth(tmp_path / "r")["lamp.au.e0"]
+    assert (long.max() - long.min()) / (long.max() + long.min()) < 0.2

@@ -978,8 +978,9 @@ def test_luminance_and_radiance_together_are_refused(tmp_path):
     ("old", "new", "path", "hint", "valid"),
     [
         ("full_well_e: 20000", "ful_well_e: 20000", "sensor.ful_well_e", "full_well_e",
-         "model, pixel_pitch_um, cfa, qe, filters, full_well_e, read_noise_e, dark_current_e_per_s, "
-         "temperature_c, dark_doubling_c, prnu, dsnu_e, row_noise_e, noise, seed, adc"),
+         "model, pixel_pitch_um, cfa, qe, filters, full_well_e, read_noise_e, "
+         "dark_current_e_per_s, temperature_c, dark_doubling_c, prnu, dsnu_e, row_noise_e, "
+         "noise, seed, adc"),
         ("read_noise_e: 3.5", "read_nosie_e: 3.5", "sensor.read_nosie_e", "read_noise_e", None),
         ("f_number: 2.8", "f_numbr: 2.8", "optics.f_numbr", "f_number",
          "blur_sigma_px, f_number, transmittance"),
@@ -1197,7 +1198,9 @@ def test_cli_schema_prints_the_physical_keys():
     printed = json.loads(out)
     assert printed == json_schema()
     assert (
-        printed["properties"]["sensor"]["else"]["properties"]["adc"]["properties"]["bits"]["maximum"]
+        printed["properties"]["sensor"]["else"]["properties"]["adc"]["properties"]["bits"][
+            "maximum"
+        ]
         == 24
     )
     assert "exposures" in printed["properties"]["hdr"]["properties"]

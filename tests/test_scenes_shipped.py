@@ -44,7 +44,8 @@ SHIPPED = sorted(p.name for p in SCENES.glob("*.yaml"))
 def test_the_scenes_of_issues_3_and_4_are_shipped():
     assert SHIPPED == [
         "banding_ac50.yaml", "headlamp_hdr.yaml", "lfm_split_pixel.yaml", "p2020_chart.yaml",
-        "p2020_validation.yaml", "traffic_light.yaml", "traffic_light_rggb.yaml",
+        "p2020_validation.yaml", "paper_hdr.yaml", "traffic_light.yaml",
+        "traffic_light_rggb.yaml",
     ]  # fmt: skip
     assert default_scene_path() == SCENES / "p2020_chart.yaml"
     assert load_scene().name == "p2020_chart"

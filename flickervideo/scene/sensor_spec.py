@@ -43,9 +43,9 @@ __all__ = [
     "SENSOR_MODELS",
     "ADCSpec",
     "FiltersSpec",
+    "OptionalSensorModel",
     "PaperNoiseSpec",
     "PaperSensorSpec",
-    "OptionalSensorModel",
     "SensorModel",
     "SensorSpec",
 ]

@@ -7,7 +7,8 @@
 # merged by the alpha blend between 80 % and 95 % of the long exposure's full well. The lamp
 # (197 Hz PWM, 20 % duty, level 5 when on) puts 11 au into the long exposure and saturates its
 # 4 au well, so the merge takes it from the short exposure, which misses pulses: the video
-# flickers although the long exposure alone would not. This is one point of the hdr_merge
+# flickers fully (FMI 1), where the long exposure alone, which holds two or three pulses,
+# would give an FMI of about 0.17. This is one point of the hdr_merge
 # sweep's map (exposures[1].exposure_ms 0.6875, frequency 197 Hz), whose series the render's
 # groundtruth.csv reproduces for a one-row ROI.
 #
