@@ -194,7 +194,7 @@ def test_scenes_lists_every_shipped_scene_with_its_description():
     names = [line.split()[0] for line in lines]
     assert names == [
         "banding_ac50", "headlamp_hdr", "lfm_split_pixel", "p2020_chart", "p2020_validation",
-        "traffic_light", "traffic_light_rggb",
+        "paper_hdr", "traffic_light", "traffic_light_rggb",
     ]  # fmt: skip
     by = {line.split()[0]: line.split(None, 1)[1] for line in lines}
     for name, text in DESCRIPTIONS.items():

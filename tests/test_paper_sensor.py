@@ -25,6 +25,7 @@ import math
 import numpy as np
 import OpenEXR
 import pytest
+import yaml
 from _cli import run_cli
 from scipy import integrate
 
@@ -32,6 +33,7 @@ from flickervideo.isp import alpha_merge
 from flickervideo.light import from_dict
 from flickervideo.render import render
 from flickervideo.scene import load_scene, scene_from_dict, scene_path
+from flickervideo.sweep import shipped_sweep
 from flickervideo.sweep.pixel import Batch, hdr_offsets, series
 
 PWM = {
@@ -306,12 +308,12 @@ def test_a_physical_sensor_refuses_the_paper_keys(tmp_path):
 def test_the_shipped_paper_hdr_scene_shows_the_merge_artefact_its_comment_describes(tmp_path):
     scene = load_scene(scene_path("paper_hdr"))
     assert scene.paper is not None and scene.sensor is None
-    assert scene.paper.full_wells_au == (4.0, 100.0) and scene.paper.noise == (100.0, 2.0)
+    assert scene.paper.full_wells_au == (4.0, 4.0) and scene.paper.noise == (100.0, 2.0)
     render(scene, tmp_path / "r", formats=["exr"])
     record = json.loads((tmp_path / "r" / "run.json").read_text(encoding="utf-8"))
     lamp = next(r for r in record["ground_truth"]["rois"] if r["name"] == "lamp")
     # 11 ms x 0.2 x level 5 = 11 au on average saturates the 4 au long exposure; the short
-    # exposure's 0.6875 ms x 5 x 0.2 = 0.69 au does not reach its 100 au
+    # exposure's at most 0.6875 ms x 5 = 3.4 au does not reach its 4 au
     assert lamp["light_mean_au"][0] == pytest.approx(11.0, rel=0.01)
     assert lamp["saturates"] == [True, False]
     # the merged exact series flickers fully (FMI 1: frames where the short exposure misses
@@ -319,3 +321,29 @@ def test_the_shipped_paper_hdr_scene_shows_the_merge_artefact_its_comment_descri
     assert lamp["fmi"] == pytest.approx(1.0) and lamp["min_au"] == 0.0
     long = _truth(tmp_path / "r")["lamp.au.e0"]
     assert (long.max() - long.min()) / (long.max() + long.min()) < 0.2
+
+
+def test_the_shipped_paper_hdr_lamp_is_the_hdr_merge_sweeps_series_at_its_point(tmp_path):
+    """The scene's comment: one point of sweeps/hdr_merge.yaml, the same numbers."""
+    sweep = yaml.safe_load(shipped_sweep("hdr_merge").read_text(encoding="utf-8"))
+    pixel, hdr = sweep["pixel"], sweep["pixel"]["hdr"]
+    exposures = (hdr["exposures"][0]["exposure_ms"], 0.6875)  # the scene's point of the axis
+    light = from_dict(sweep["light"] | {"frequency_hz": 197.0})
+    batch = Batch(
+        ids=np.array([0]),
+        fps=sweep["camera"]["fps"],
+        frames=60,  # the scene's first 60 of the sweep's 300 frames
+        start_ms=0.0,
+        line_time_us=0.0,
+        rows=(0, 1),
+        exposures_ms=exposures,
+        offsets_ms=hdr_offsets(exposures, hdr["timing"], 0.0, None),
+        gains=(pixel["sensitivity"],) * 2,
+        full_wells=(pixel["full_well"],) * 2,
+        merge=(hdr["merge"]["start"], hdr["merge"]["end"]),
+        noise=None,
+    )
+    render(load_scene(scene_path("paper_hdr")), tmp_path / "r", formats=["exr"])
+    np.testing.assert_allclose(
+        _truth(tmp_path / "r")["lamp"], series(light, batch)[0], rtol=0, atol=1e-12
+    )

@@ -8,9 +8,9 @@
 # (197 Hz PWM, 20 % duty, level 5 when on) puts 11 au into the long exposure and saturates its
 # 4 au well, so the merge takes it from the short exposure, which misses pulses: the video
 # flickers fully (FMI 1), where the long exposure alone, which holds two or three pulses,
-# would give an FMI of about 0.17. This is one point of the hdr_merge
-# sweep's map (exposures[1].exposure_ms 0.6875, frequency 197 Hz), whose series the render's
-# groundtruth.csv reproduces for a one-row ROI.
+# would give an FMI of about 0.17. This is one point of the hdr_merge sweep's map
+# (exposures[1].exposure_ms 0.6875, frequency 197 Hz, a global shutter like the sweep's one
+# pixel): the lamp ROI's exact series in groundtruth.csv is the sweep's series of that point.
 #
 # FDI takes X_ref,off from the dim background around the lamp.
 name: paper_hdr
@@ -20,7 +20,7 @@ camera:
   height: 48
   fps: 30
   frames: 60
-  line_time_us: 20           # 48 rows in about 1 ms
+  line_time_us: 0            # a global shutter: every row is the sweep's one pixel
 sensor:
   model: paper
   sensitivity: 1.0
@@ -30,7 +30,7 @@ hdr:
   timing: sequential
   exposures:
     - {exposure_ms: 11}
-    - {exposure_ms: 0.6875, full_well_au: 100}
+    - {exposure_ms: 0.6875}    # 0.6875 ms x level 5 = 3.4 au: never clips at 4 au
   merge: {start: 0.8, end: 0.95}
 background:
   level: 0.05

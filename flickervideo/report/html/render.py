@@ -49,7 +49,9 @@ def render_page(folder: Path, out: Path, *, progress: Phase | None = None) -> st
     run = read_json(folder / "run.json")
     rois_json = read_json(folder / "rois.json")
     truth = read_series(folder / "groundtruth.csv")
-    physical = any(k.endswith(".e0") for k in truth)
+    # a paper-sensor render's <roi>.au.eN columns are its light's au: its signal is au
+    paper = (run.get("sensor") or {}).get("model") == "paper"
+    physical = not paper and any(k.endswith(".e0") for k in truth)
     output = render_output(folder, run, physical=physical)
     said: list[str] = [output.about] if output.about else []
     said += list(run.get("notes") or [])
