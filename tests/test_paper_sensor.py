@@ -347,3 +347,16 @@ def test_the_shipped_paper_hdr_lamp_is_the_hdr_merge_sweeps_series_at_its_point(
     np.testing.assert_allclose(
         _truth(tmp_path / "r")["lamp"], series(light, batch)[0], rtol=0, atol=1e-12
     )
+
+
+def test_x_dark_is_in_the_model_signals_unit(tmp_path):
+    """FDI's off-level rule compares X_ref,off with x_dark: both after the sensitivity."""
+    scene = _scene(
+        {"model": "paper", "sensitivity": 3.0},
+        lights=[{"name": "led", "rect": [0, 0, 6, 4], "source": PWM | {"offset": 0.2}}],
+        rois=[{"name": "row0", "x": 1, "y": 0, "width": 4, "height": 1}],
+    )
+    render(scene, tmp_path / "r")
+    entry = json.loads((tmp_path / "r" / "run.json").read_text(encoding="utf-8"))
+    # the PWM's lowest level, its offset 0.2, for 11 ms, times the sensitivity 3
+    assert entry["ground_truth"]["rois"][0]["x_dark"] == pytest.approx(3.0 * 11.0 * 0.2)

@@ -193,7 +193,13 @@ class Scene:
 
     @property
     def sensitivities(self) -> tuple[float, ...]:
-        """Relative sensitivity of each exposure (1 for each without an HDR section)."""
+        """Relative sensitivity of each exposure (1 for each without an HDR section).
+
+        With the paper's pixel, the gain of each exposure: its sensitivity times the sensor's
+        (what the first exposure's exact series, and x_dark beside it, are scaled by).
+        """
+        if self.paper is not None:
+            return self.paper.gains
         if self.hdr is not None:
             return tuple(e.sensitivity for e in self.hdr.exposures)
         return (1.0,) * len(self.camera.exposures_ms)
