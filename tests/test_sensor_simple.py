@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from flickervideo.errors import ParameterError
-from flickervideo.sensor import apply_full_well, apply_sensitivity
+from flickervideo.isp import paper_merge
+from flickervideo.sensor import apply_full_well, apply_sensitivity, paper_exposure, paper_noise
 
 
 def test_sensitivity_scales():
@@ -82,3 +83,44 @@ def test_non_numeric_full_well_is_a_parameter_error(fw):
     # as apply_sensitivity does for its parameter
     with pytest.raises(ParameterError, match=r"full_well"):
         apply_full_well([1.0], fw)
+
+
+# -- the vectorised chain shared by sweeps and paper-sensor renders ------------------------------
+def test_paper_noise_is_poisson_in_electrons_then_read_noise_from_one_stream():
+    # the stream's contract (sweep results depend on it): every Poisson draw of k x (C order),
+    # then, with read noise, every normal one; the sum back in au
+    x = np.array([[0.5, 2.0, -1.0], [3.25, 0.0, 7.5]])
+    k, sigma = 40.0, 1.5
+    ref = np.random.default_rng(11)
+    electrons = ref.poisson(np.maximum(k * x, 0.0)).astype(np.float64)
+    electrons += sigma * ref.standard_normal(x.shape)
+    got = paper_noise(x, electrons_per_au=k, read_noise_e=sigma, rng=np.random.default_rng(11))
+    np.testing.assert_array_equal(got, electrons / k)
+    shot = paper_noise(x, electrons_per_au=k, read_noise_e=0.0, rng=np.random.default_rng(11))
+    np.testing.assert_array_equal(shot * k, np.rint(shot * k))  # whole electrons
+    assert shot[0, 2] == 0.0  # a negative signal is 0 electrons
+
+
+def test_paper_exposure_scales_then_clips_and_skips_identities():
+    x = np.array([1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(
+        paper_exposure(x, sensitivity=2.0, full_well=5.0), [2.0, 4.0, 5.0]
+    )
+    # a gain of exactly 1 and no well change no bit and make no copy (the sweep relies on it)
+    assert paper_exposure(x, sensitivity=1.0, full_well=math.inf) is x
+    per_config = np.array([[1.0], [3.0]])  # (b, 1) columns against (b, F) series
+    np.testing.assert_array_equal(
+        paper_exposure(np.ones((2, 2)), sensitivity=per_config, full_well=2.5),
+        [[1.0, 1.0], [2.5, 2.5]],
+    )
+
+
+def test_paper_merge_is_the_alpha_merge_with_the_exposures_ratios():
+    long, short = np.array([1.0, 3.9, 4.0]), np.array([0.1, 0.35, 0.5])
+    got = paper_merge([long, short], exposures_ms=[11.0, 1.0], sensitivities=[1.0, 1.0],
+                      full_wells=[4.0, 4.0], start=0.8, end=0.95)  # fmt: skip
+    # alpha: 1 below 3.2, 0 above 3.8: the first pixel keeps the long exposure, the others take
+    # 11 x the short one
+    np.testing.assert_allclose(got, [1.0, 3.85, 5.5], rtol=1e-15)
+    assert paper_merge([long], exposures_ms=[11.0], sensitivities=[1.0], full_wells=[4.0],
+                       start=0.8, end=0.95) is long  # fmt: skip
