@@ -31,10 +31,10 @@ from scipy import integrate
 
 from flickervideo.isp import alpha_merge
 from flickervideo.light import from_dict
-from flickervideo.render import render
+from flickervideo.render import PaperImaging, render
 from flickervideo.scene import load_scene, scene_from_dict, scene_path
 from flickervideo.sweep import shipped_sweep
-from flickervideo.sweep.pixel import Batch, hdr_offsets, series
+from flickervideo.sweep.pixel import Batch, hdr_offsets, saturation_level, series
 
 PWM = {
     "kind": "pwm",
@@ -360,3 +360,37 @@ def test_x_dark_is_in_the_model_signals_unit(tmp_path):
     entry = json.loads((tmp_path / "r" / "run.json").read_text(encoding="utf-8"))
     # the PWM's lowest level, its offset 0.2, for 11 ms, times the sensitivity 3
     assert entry["ground_truth"]["rois"][0]["x_dark"] == pytest.approx(3.0 * 11.0 * 0.2)
+
+
+def test_measure_flags_the_roi_whose_signal_reaches_the_full_well(tmp_path):
+    """measure reads each plane's saturation from the EXR header: the sweep's rule."""
+    path = tmp_path / "p.yaml"
+    # 0.2 x 11 ms x 2 = 4.4 au against a 4.0 au well: clipped in every frame
+    path.write_text(SCENE.replace("full_well_au: 5.0", "full_well_au: 4.0"), encoding="utf-8")
+    assert run_cli(["render", str(path), "-o", str(tmp_path / "r"), "-q"])[0] == 0
+    for channel in ([], ["--channel", "Y"]):  # Y is the default channel
+        argv = ["measure", str(tmp_path / "r"), "-o", str(tmp_path / "m"), "-q", "--overwrite"]
+        assert run_cli(argv + channel)[0] == 0
+        metrics = json.loads((tmp_path / "m" / "metrics.json").read_text(encoding="utf-8"))
+        assert metrics["saturation_level"] == 4.0
+        assert metrics["rois"][0]["saturated"] is True
+    path.write_text(SCENE, encoding="utf-8")  # 4.4 au under the 5 au well
+    assert run_cli(["render", str(path), "-o", str(tmp_path / "r"), "-q", "--overwrite"])[0] == 0
+    argv = ["measure", str(tmp_path / "r"), "-o", str(tmp_path / "m"), "-q", "--overwrite"]
+    assert run_cli(argv)[0] == 0
+    metrics = json.loads((tmp_path / "m" / "metrics.json").read_text(encoding="utf-8"))
+    assert metrics["saturation_level"] == 5.0 and metrics["rois"][0]["saturated"] is False
+
+
+def test_the_merged_planes_saturation_is_the_sweeps(tmp_path):
+    scene = _scene({"model": "paper", "sensitivity": 1.5}, hdr=HDR)
+    plan_levels = PaperImaging(scene).saturation()
+    batch_top = saturation_level(
+        Batch(
+            ids=np.array([0]), fps=FPS, frames=2, start_ms=0.0, line_time_us=0.0, rows=(0, 1),
+            exposures_ms=(11.0, 1.0), offsets_ms=(0.0, 11.0), gains=(1.5, 3.0),
+            full_wells=(6.2, 100.0), merge=(0.8, 0.95), noise=None,
+        )
+    )[0]  # fmt: skip
+    assert plan_levels == {"au.e0": 6.2, "au.e1": 100.0, "Y": batch_top}
+    assert batch_top == pytest.approx(100.0 * 11.0 * 1.5 / 3.0)

@@ -407,6 +407,9 @@ def measure(
     clip_free = level is None and src.channel not in raw and src.clip_free is not None
     if level is None:
         level = None if clip_free else raw.get(src.channel, src.saturation_level)
+    if level is None and not clip_free:  # a paper-sensor render's plane: its full well, au
+        found = src.attributes.get(f"flickervideo.saturation_au.{src.channel}")
+        level = None if found is None else float(np.asarray(found).ravel()[0])
     values = _metric_values(x, refs, options, src.fps, extra)
     out = []
     for j, it in enumerate(items):

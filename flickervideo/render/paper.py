@@ -166,6 +166,26 @@ class PaperImaging(Imaging):
             out[f"flickervideo.offset_ms.e{e}"] = float(cam.offsets_ms[e])
             out[f"flickervideo.sensitivity.e{e}"] = float(p.gains[e])
             out[f"flickervideo.full_well_au.e{e}"] = float(p.full_wells_au[e])
+        # measure reads the level of the plane it measures (the sweep's "saturated" rule)
+        for plane, level in self.saturation().items():
+            out[f"flickervideo.saturation_au.{plane}"] = level
+        return out
+
+    def saturation(self) -> dict[str, float]:
+        """The signal at which each plane saturates, au, for the planes that can.
+
+        Each exposure's plane at its full well; ``Y`` where the last exposure reaches its full
+        well: that full well times the exposure's ratio to the first (one exposure: its full
+        well), as the sweep's :func:`~flickervideo.sweep.pixel.saturation_level` states it.
+        """
+        p, cam = self.pixel, self.scene.camera
+        out: dict[str, float] = {}
+        if self.exposures > 1:
+            out = {f"au.e{e}": w for e, w in enumerate(p.full_wells_au) if math.isfinite(w)}
+        ratio = cam.exposures_ms[0] * p.gains[0] / (cam.exposures_ms[-1] * p.gains[-1])
+        top = p.full_wells_au[-1] * (ratio if self.exposures > 1 else 1.0)
+        if math.isfinite(top):
+            out["Y"] = float(top)
         return out
 
     def truth_means(
