@@ -2,11 +2,13 @@
 
 Exports :class:`Imaging`, :class:`AuImaging`, :class:`PhysicalImaging` and
 :func:`physical_imaging`. A scene without a sensor is imaged in the seed paper's arbitrary unit:
-one linear plane ``Y``, shown on the display video by the display mapping. A scene with a
-sensor goes through the physical camera: per exposure the sensor stage (photo-electrons to raw
-codes), then the ISP (merge, demosaic, luminance, tone map). Each imaging also says what its
-frame products hold (the planes, the display and lossless frames; each writer records the
-products it writes) and adds its part of ``run.json``, so the manifest has one builder.
+one linear plane ``Y``, shown on the display video by the display mapping (through the seed
+paper's pixel with ``sensor: {model: paper}``: :class:`~flickervideo.render.paper.PaperImaging`).
+A scene with a physical sensor goes through the physical camera: per exposure the sensor stage
+(photo-electrons to raw codes), then the ISP (merge, demosaic, luminance, tone map). Each
+imaging also says what its frame products hold (the planes, the display and lossless frames;
+each writer records the products it writes), what its ground truth's columns are, and adds its
+part of ``run.json``, so the manifest has one builder.
 """
 
 from __future__ import annotations

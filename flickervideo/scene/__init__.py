@@ -8,7 +8,9 @@ parameters, spectra); it knows nothing of rendering.
   :func:`json_schema` writes it as a JSON Schema;
 - :func:`load_scene`, :func:`scene_from_dict`, :func:`with_frames`: YAML (safely, with the line
   of every key) to a :class:`Scene`, errors as ``file:line: key.path: message``;
-- :mod:`~flickervideo.scene.build`: what the keys mean together, and the resolved file;
+- :mod:`~flickervideo.scene.build`: what the keys mean together, and the resolved file; the
+  sensor is a physical :class:`Sensor` (:mod:`~flickervideo.scene.physical`) or the seed
+  paper's pixel, :class:`PaperSensor` (:mod:`~flickervideo.scene.paper`);
 - :func:`shipped_scenes`, :func:`scene_path` (:mod:`~flickervideo.scene.shipped`): the scenes
   shipped in the package, found by name.
 """
@@ -21,7 +23,7 @@ from .load import (
     scene_from_dict,
     with_frames,
 )
-from .model import ROI, Background, Camera, LightPatch, Scene, Sensor
+from .model import ROI, Background, Camera, LightPatch, PaperSensor, Scene, Sensor
 from .shipped import ShippedScene, scene_path, shipped_scene, shipped_scenes
 from .spec import SceneFile
 
@@ -31,6 +33,7 @@ __all__ = [
     "Background",
     "Camera",
     "LightPatch",
+    "PaperSensor",
     "Scene",
     "SceneFile",
     "Sensor",
