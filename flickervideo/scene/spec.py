@@ -4,9 +4,9 @@ Exports :class:`SceneFile` and its sections. Every key of a scene file is a fiel
 type, bounds, default and documentation; pydantic validates a parsed YAML document against them
 and writes the JSON Schema from them (:func:`~flickervideo.scene.json_schema`), and a
 validated, resolved :class:`SceneFile` dumps back to the plain data that ``run.json`` records.
-The defaults of the physical pixel are read off :data:`~flickervideo.sensor.TYPICAL_PIXEL` and
-:data:`~flickervideo.sensor.DEFAULT_ADC`, and a light source's keys off the light models'
-constructors (:mod:`~flickervideo.scene.sources`), so neither is written twice. What the keys
+The ``sensor:`` section's models are declared in :mod:`~flickervideo.scene.sensor_spec` (and
+exported here too), a light source's keys off the light models' constructors
+(:mod:`~flickervideo.scene.sources`), so neither is written twice. What the keys
 mean together (shapes inside the frame, timing that fits a frame period, ...) is checked when the
 scene is built (:mod:`~flickervideo.scene.build`).
 """
@@ -15,10 +15,14 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import ConfigDict, Field, create_model, model_validator
+from pydantic import (
+    ConfigDict,
+    Field,
+    create_model,
+    model_validator,
+)
 
 from ..config.fields import (
-    CurveSpec,
     FilePath,
     Flag,
     Integer,
@@ -26,8 +30,8 @@ from ..config.fields import (
     Name,
     Number,
     NumberOrAuto,
+    NumberOrInf,
     Point,
-    QESpec,
     Section,
     SpectrumSpec,
     Text,
@@ -39,13 +43,20 @@ from ..errors import ParameterError
 from ..io.writers import PRODUCTS, WRITERS, Option, Options
 from ..isp.display import TRANSFERS
 from ..isp.tonemap import TONEMAPS
-from ..sensor.adc import DEFAULT_ADC
-from ..sensor.cfa import CHANNEL_KINDS
 from ..sensor.hdr import HDR_TIMINGS
-from ..sensor.pixel import TYPICAL_PIXEL
+from .sensor_spec import (
+    SENSOR_MODELS,
+    ADCSpec,
+    FiltersSpec,
+    OptionalSensorModel,
+    PaperNoiseSpec,
+    PaperSensorSpec,
+    SensorSpec,
+)
 from .sources import Source
 
 __all__ = [
+    "SENSOR_MODELS",
     "ADCSpec",
     "BackgroundSpec",
     "CameraSpec",
@@ -59,6 +70,8 @@ __all__ = [
     "MergeSpec",
     "OpticsSpec",
     "OutputSpec",
+    "PaperNoiseSpec",
+    "PaperSensorSpec",
     "RoiSpec",
     "SceneFile",
     "SensorSpec",
@@ -282,82 +295,19 @@ class OutputSpec(create_model("_Output", __base__=Section, **_output_keys())):  
     """What a render writes."""
 
 
-_Knee = Annotated[list[Number], Field(min_length=2, max_length=2)]
-
-
-class ADCSpec(Section):
-    """Analogue-to-digital conversion."""
-
-    bits: Integer = field("ADC resolution", DEFAULT_ADC.bits, ge=8, le=24)
-    gain_e_per_dn: Number = field(
-        "conversion gain, electrons per DN", DEFAULT_ADC.gain_e_per_dn, gt=0
-    )
-    black_level_dn: Number = field("black level (pedestal), DN", DEFAULT_ADC.black_level_dn, ge=0)
-    companding: Annotated[list[_Knee], Field(min_length=2)] | None = field(
-        "PWL companding knee points [[in_dn, out_code], ...] from [0, 0] to [2^bits - 1, top]",
-        None,
-    )
-
-
-class FiltersSpec(Section):
-    """Measured filter curves per channel kind (``{R: {csv: file}, ...}``)."""
-
-    R: CurveSpec | None = field("transmittance of the R filter", None)
-    G: CurveSpec | None = field("transmittance of the G filter", None)
-    B: CurveSpec | None = field("transmittance of the B filter", None)
-    C: CurveSpec | None = field("transmittance of the C filter", None)
-    Y: CurveSpec | None = field("transmittance of the Y filter", None)
-    M: CurveSpec | None = field("transmittance of the M filter", None)
-    T: CurveSpec | None = field("transmittance of the T filter", None)
-    I: CurveSpec | None = field("transmittance of the I filter", None)  # noqa: E741 - a CFA kind
-
-    def curves(self) -> dict[str, Any]:
-        """The curves given, by kind."""
-        return {k: getattr(self, k) for k in CHANNEL_KINDS if getattr(self, k) is not None}
-
-
-_P = TYPICAL_PIXEL
-
-
-class SensorSpec(Section):
-    """A physical sensor: spectra, CFA, noise, ADC (defaults: a typical automotive pixel)."""
-
-    pixel_pitch_um: Number = field("pixel pitch, um", 3.0, gt=0)
-    cfa: Label = field(
-        "colour filter array: RGGB, GRBG, GBRG, BGGR, RCCC, RCCB, RCCG, RGBC, mono, or a custom "
-        "2x2/4x4 string such as RCCB, read row by row",
-        "RGGB",
-    )
-    qe: QESpec = field("quantum efficiency: silicon (default) or {csv: file}", "silicon")
-    filters: FiltersSpec = field(
-        "measured filter curves per channel kind, {R: {csv: file}, ...}", FiltersSpec
-    )
-    full_well_e: Number = field("full-well capacity, electrons", _P.full_well_e, gt=0)
-    read_noise_e: Number = field("read noise, e- rms", _P.read_noise_e, ge=0)
-    dark_current_e_per_s: Number = field(
-        "dark current at 25 C, e-/s", _P.dark_current_e_per_s, ge=0
-    )
-    temperature_c: Number = field("sensor temperature, C", _P.temperature_c)
-    dark_doubling_c: Number = field(
-        "temperature step that doubles the dark current, C", _P.dark_doubling_c, gt=0
-    )
-    prnu: Number = field("photo-response non-uniformity, fraction (rms)", _P.prnu, ge=0, lt=1)
-    dsnu_e: Number = field("dark-signal non-uniformity, e- rms", _P.dsnu_e, ge=0)
-    row_noise_e: Number = field("row noise, e- rms per row and frame", _P.row_noise_e, ge=0)
-    noise: Flag = field("random terms on (false: the exact mean signal)", _P.noise)
-    seed: Integer | None = field(
-        "seed of the sensor's random generators (default: the scene's seed)", None, ge=0
-    )
-    adc: ADCSpec = field("analogue-to-digital conversion", ADCSpec)
-
-
 class HDRExposureSpec(Section):
     """One exposure of a multi-exposure row."""
 
     exposure_ms: Number = field("exposure time, ms", gt=0)
     sensitivity: Number = field("relative sensitivity (gain) of this exposure", 1.0, gt=0)
     full_well_e: Number | None = field(
-        "full well of this exposure, e- (default: the sensor's)", None, gt=0
+        "full well of this exposure, e- (default: the sensor's; physical model)", None, gt=0
+    )
+    full_well_au: NumberOrInf | None = field(
+        "clip level of this exposure, au after its sensitivity (default: the sensor's; paper "
+        "model)",
+        None,
+        gt=0,
     )
 
 
@@ -374,7 +324,7 @@ class MergeSpec(Section):
 
 
 class HDRSpec(Section):
-    """Multi-exposure HDR (needs a sensor)."""
+    """Multi-exposure HDR (needs a sensor: physical, merged in DN, or paper, merged in au)."""
 
     exposures: Annotated[list[HDRExposureSpec], Field(min_length=1)] = field(
         "exposures, longest first"
@@ -406,8 +356,11 @@ class SceneFile(Section):
     seed: Integer = field("seed of every random generator of a run", 0, ge=0)
     camera: CameraSpec = field("sensor geometry and timing")
     optics: OpticsSpec = field("optics", OpticsSpec)
-    sensor: SensorSpec | None = field(
-        "a physical sensor: spectra, CFA, noise, ADC (omit for the paper's arbitrary unit)", None
+    sensor: OptionalSensorModel = field(
+        "the sensor: model physical (default: spectra, CFA, noise, ADC) or paper (the seed "
+        "paper's pixel: sensitivity, full well in au, noise); omit for the paper's arbitrary "
+        "unit as it is",
+        None,
     )
     hdr: HDRSpec | None = field("multi-exposure HDR (needs a sensor)", None)
     background: BackgroundSpec = field("the background", BackgroundSpec)
@@ -429,5 +382,10 @@ class SceneFile(Section):
 
     @property
     def physical(self) -> bool:
-        """True with a sensor section: signals in electrons and DN, not the paper's au."""
-        return self.sensor is not None
+        """True with a physical sensor: signals in electrons and DN, not the paper's au."""
+        return isinstance(self.sensor, SensorSpec)
+
+    @property
+    def paper(self) -> PaperSensorSpec | None:
+        """The seed paper's pixel, when the sensor section declares ``model: paper``."""
+        return self.sensor if isinstance(self.sensor, PaperSensorSpec) else None

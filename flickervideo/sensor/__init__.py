@@ -4,7 +4,8 @@ Contract: pure functions of arrays and frozen parameter objects; no scene, no fi
 comes from generators keyed by (seed, frame, exposure).
 
 - :mod:`~flickervideo.sensor.simple`: the seed paper's pixel (sensitivity as a scale, full well
-  as a clip), in the paper's arbitrary unit;
+  as a clip, optional shot and read noise), in the paper's arbitrary unit: what a sweep and a
+  scene's ``sensor: {model: paper}`` compute;
 - :mod:`~flickervideo.sensor.pixel`, :mod:`~flickervideo.sensor.noise`,
   :mod:`~flickervideo.sensor.adc`: the physical chain of EMVA 1288 (PRNU, dark current, shot,
   read, DSNU and row noise, full well, ADC and companding);
@@ -36,7 +37,7 @@ from .pixel import (
     saturation_dn,
 )
 from .poisson_table import POISSON_TABLE_LIMIT, poisson
-from .simple import apply_full_well, apply_sensitivity, check_full_well
+from .simple import apply_full_well, apply_sensitivity, check_full_well, paper_exposure, paper_noise
 
 __all__ = [
     "ADC",
@@ -64,6 +65,8 @@ __all__ = [
     "linear_dn",
     "linear_saturation",
     "mosaic",
+    "paper_exposure",
+    "paper_noise",
     "poisson",
     "saturation_code",
     "saturation_dn",
