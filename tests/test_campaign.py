@@ -115,6 +115,27 @@ def test_a_base_light_may_leave_out_the_keys_the_axes_set(tmp_path):
     ]
 
 
+def test_the_schema_takes_what_the_loader_takes_and_keeps_its_branches():
+    """An editor validating with ``schema --campaign`` must not flag a base light that leaves
+    out what the axes set; a light's ``kind`` and exactly one shape still decide the branch."""
+    import jsonschema
+
+    from flickervideo.campaign import campaign_schema
+
+    check = jsonschema.Draft202012Validator(campaign_schema())
+    light = {"name": "led", "rect": [2, 2, 8, 8], "source": {"kind": "pwm", "edge": "rc"}}
+    axes = {"lights[name=led].source.frequency_hz": [100, 200]}
+    doc = {"scene": SCENE | {"lights": [light]}, "axes": axes}
+    assert list(check.iter_errors(doc)) == []
+    campaign_from_dict(doc | {"axes": axes | {"lights[name=led].source.duty_cycle": [0.5]}})
+    for broken in (
+        light | {"source": {"edge": "rc"}},  # no kind: no source branch
+        light | {"circle": {"center": [4, 4], "radius": 2}},  # two shapes
+    ):
+        assert list(check.iter_errors(doc | {"scene": SCENE | {"lights": [broken]}})) != []
+    assert list(check.iter_errors({"scene": doc["scene"]})) != []  # neither axes nor sample
+
+
 def test_each_value_is_checked_in_its_own_configuration(tmp_path):
     # the base's edge (step) refuses hlc 0.001; configuration 0's (rc) takes it
     step = SCENE | {"lights": [{"name": "led", "rect": [2, 2, 8, 8],

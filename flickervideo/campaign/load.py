@@ -216,7 +216,45 @@ def absolute_metric(metric: str, base: Path) -> str:
 
 
 def campaign_schema() -> dict[str, Any]:
-    """The campaign-file schema as a JSON Schema (draft 2020-12)."""
+    """The campaign-file schema as a JSON Schema (draft 2020-12).
+
+    The inline scene's keys are all optional but the ones that pick a branch (a ``const``, as a
+    light's ``kind``): a key an axis sets may be left out of the base scene.
+    """
+    schema = _campaign_file_schema()
+    scene = schema["properties"]["scene"]["oneOf"]
+    for branch in scene:
+        _keys_optional(branch)
+    for shared in schema.get("$defs", {}).values():  # the light sources, used by the scene only
+        _keys_optional(shared)
+    return schema
+
+
+def _keys_optional(node: Any) -> None:
+    """Drop from the objects below ``node`` the required keys that are not a branch's ``const``."""
+    if isinstance(node, list):
+        for item in node:
+            _keys_optional(item)
+        return
+    if not isinstance(node, dict):
+        return
+    kind = node.get("type")
+    is_object = kind == "object" or (isinstance(kind, list) and "object" in kind)
+    if "required" in node and is_object:
+        # an object's own keys; a bare branch's required (exactly one of rect, circle, polygon)
+        # says which key is there, and stays
+        props = node.get("properties", {})
+        kept = [k for k in node["required"] if "const" in props.get(k, {})]
+        if kept:
+            node["required"] = kept
+        else:
+            del node["required"]
+    for key, value in node.items():
+        if key != "if":  # an if's required keys decide which branch applies: kept
+            _keys_optional(value)
+
+
+def _campaign_file_schema() -> dict[str, Any]:
     return file_schema(
         CampaignFile,
         title="flickervideo campaign",
