@@ -1,4 +1,4 @@
-"""``flickervideo sweep SWEEP.yaml [-o DIR] [--workers N] [--scheduler ADDRESS] [--resume]``."""
+"""``flickervideo sweep CAMPAIGN.yaml [-o DIR] [--workers N] [--scheduler ADDRESS] [--resume]``."""
 
 from __future__ import annotations
 
@@ -22,17 +22,18 @@ __all__ = ["DESCRIPTION", "HELP", "add_arguments", "run"]
 
 HELP = "test flicker metrics over a grid or sample of configurations"
 DESCRIPTION = (
-    "Run a sweep: any metric, built-in or a MODULE:FUNCTION plug-in, over a grid or a sample "
-    "of light, camera and pixel configurations (one pixel or an ROI of rows each, no image), "
-    "in this process or on a Dask cluster. Writes DIR/results/ (Parquet, one row per "
-    "configuration), sweep.json, figures/ and summary.md. SWEEP is a file or the name of a "
-    "shipped sweep (p2020, lfm_map, hdr_merge)."
+    "Run a sweep of a campaign file: a scene and a grid or sample of its keys; every "
+    "configuration's ROIs are measured as render + measure would (without writing frames; the "
+    "batched engine where the scene allows), in this process or on a Dask cluster, with any "
+    "metric, built-in or a MODULE:FUNCTION plug-in. Writes DIR/results/ (Parquet, one row per "
+    "configuration and ROI), sweep.json, figures/ and summary.md. SWEEP is a file or the name "
+    "of a shipped sweep (p2020, lfm_map, hdr_merge, lfm_physical)."
 )
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The command's options."""
-    p.add_argument("sweep", metavar="SWEEP", help="sweep file, or a shipped sweep's name")
+    p.add_argument("sweep", metavar="SWEEP", help="campaign file, or a shipped sweep's name")
     add_output(p, None, "outputs/sweeps/<name>")
     add_engine(p, "sweep")
     add_metric(p, "a column of the results")
@@ -44,16 +45,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep; print the folder and where the time went."""
-    from ..sweep import load_sweep
-    from ..sweep.report import write_report
+    from ..sweep.campaign import load_campaign_sweep
+    from ..sweep.campaign_report import write_campaign_report
     from ..sweep.run import run_sweep
 
     if args.workers is not None and args.workers < 1:
         print("flickervideo: error: --workers must be >= 1", file=sys.stderr)
         return 2
-    plan = load_sweep(args.sweep, extra_metrics=args.metric)
-    out = Path(args.output) if args.output else Path("outputs") / "sweeps" / str(plan.sweep.name)
-    with Phases(f"sweep {plan.sweep.name}", enabled=not args.quiet) as phases:
+    plan = load_campaign_sweep(args.sweep, extra_metrics=args.metric)
+    out = Path(args.output) if args.output else Path("outputs") / "sweeps" / plan.name
+    with Phases(f"sweep {plan.name}", enabled=not args.quiet) as phases:
         try:
             res = run_sweep(
                 plan,
@@ -66,7 +67,9 @@ def run(args: argparse.Namespace) -> int:
                 progress=phases.update,
                 phase=phases.begin,
                 command=args.command_line,
-                report=functools.partial(write_report, phase=phases.begin, progress=phases.update),
+                report=functools.partial(
+                    write_campaign_report, phase=phases.begin, progress=phases.update
+                ),
             )
         except KeyboardInterrupt as exc:
             print(

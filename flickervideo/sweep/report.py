@@ -83,18 +83,31 @@ class Contents:
     figures: list[tuple[str, Callable[[], Any]]]
 
 
-def report_contents(plan: SweepPlan, folder: Path) -> Contents:
-    """The statistics, directions, metric tests and figures of the sweep in ``folder``."""
+def report_contents(
+    plan: SweepPlan,
+    folder: Path,
+    *,
+    directions: dict[str, str | None] | None = None,
+    references: tuple[str, ...] = REFERENCE_OUTPUTS,
+    prefix: str = "",
+) -> Contents:
+    """The statistics, directions, metric tests and figures of the sweep in ``folder``.
+
+    A campaign sweep's view of one ROI (:mod:`~flickervideo.sweep.campaign_report`) gives its
+    ``directions``, the built-in outputs a user metric is tested against (``references``; the
+    others in its rows are not user metrics either) and a ``prefix`` of its figures' names.
+    """
     results = folder / "results"
     metrics = metric_columns(plan, results)
     stats = statistics(results, metrics)
-    directions = output_directions(plan)
+    if directions is None:
+        directions = output_directions(plan)
     drawn = [m for m in metrics if stats[m].finite and not stats[m].constant]
     figures: list[tuple[str, Callable[[], Any]]] = []
     axes = _axes(plan)
     if plan.space.kind == "grid" and len(plan.space.paths) == 1 and axes and drawn:
         draw = functools.partial(line_figure, plan, results, axes[0], drawn)
-        figures.append((f"metrics_over_{axes[0]}.png", draw))
+        figures.append((f"{prefix}metrics_over_{axes[0]}.png", draw))
     more = len(plan.space.paths) > 2
     reduced = "over the other axes" if more else None
     if plan.space.kind != "grid":
@@ -102,15 +115,16 @@ def report_contents(plan: SweepPlan, folder: Path) -> Contents:
     for x, y in list(itertools.combinations(axes, 2))[:_MAX_PAIRS]:
         for m in drawn:
             draw = functools.partial(_map, plan, results, m, x, y, reduced)
-            figures.append((f"map_{m}_{x}_{y}.png", draw))
+            figures.append((f"{prefix}map_{m}_{x}_{y}.png", draw))
     tests = []
     for u in user_outputs(metrics):
-        if stats[u].constant:  # no ranks to compare: its one line says so
+        if stats[u].constant or u in references:  # no ranks to compare: its one line says so
             continue
-        others = [o for o in REFERENCE_OUTPUTS if o in metrics]
+        others = [o for o in references if o in metrics]
         items = agreement(plan, results, u, others, directions=directions)
         if items:
-            figures.append((f"agreement_{u}.png", functools.partial(agreement_figure, items)))
+            draw = functools.partial(agreement_figure, items)
+            figures.append((f"{prefix}agreement_{u}.png", draw))
             tests.append(items)
     return Contents(stats, directions, tests, figures)
 

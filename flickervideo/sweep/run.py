@@ -34,6 +34,7 @@ import numpy as np
 from ..errors import InputError, ParameterError
 from ..io.outdir import OutputKind, check_target, no_space, reserve
 from ..io.provenance import provenance
+from .campaign import CampaignSweep, campaign_record, chunk_rows, rows_ipc, rows_table
 from .clock import RunTiming
 from .cluster import (
     Chunk,
@@ -44,6 +45,9 @@ from .cluster import (
     write_parts,
 )
 from .engine import SweepPlan, evaluate_chunk, plan_payload
+
+#: A sweep of a campaign file (rows per configuration and ROI), or the engine's own plan.
+AnyPlan = SweepPlan | CampaignSweep
 
 __all__ = ["MARKER", "OUTPUT", "PhaseCallback", "SweepResult", "run_sweep"]
 
@@ -59,6 +63,7 @@ OUTPUT = OutputKind(
     folders={"results": r"part-\d{6}\.parquet", "figures": r"[^/]+\.png"},
 )
 _PARTIAL = "sweep-partial"
+_RESULTS = "results/: Parquet, one row per configuration (pyarrow.parquet.read_table)"
 #: Above this many configurations, or a quarter of the free disk, a sweep needs ``yes``.
 _MAX_CONFIGS = 50_000_000
 
@@ -101,44 +106,64 @@ def chunk_ipc(payload: str, start: int, stop: int) -> bytes:
     return bytes(sink.getvalue())
 
 
-def _done(results: Path, chunks: list[tuple[int, int, int]]) -> set[int]:
-    """The chunks whose part is whole (its row count is the chunk's)."""
+def _whole(part: Path, s: int, e: int, rows: bool) -> bool:
+    """Whether a part holds its chunk: ``e - s`` rows, or with ``rows`` every id once at least."""
     import pyarrow.parquet as pq
 
+    if not rows:
+        return bool(pq.read_metadata(part).num_rows == e - s)
+    ids = pq.read_table(part, columns=["config_id"]).column(0).to_numpy()
+    return bool(np.array_equal(np.unique(ids), np.arange(s, e)))
+
+
+def _done(results: Path, chunks: list[tuple[int, int, int]], rows: bool = False) -> set[int]:
+    """The chunks whose part is whole (its row count is the chunk's, or its ids with ``rows``)."""
     out = set()
     for i, s, e in chunks:
         part = results / f"part-{i:06d}.parquet"
         try:
-            if part.is_file() and pq.read_metadata(part).num_rows == e - s:
+            if part.is_file() and _whole(part, s, e, rows):
                 out.add(i)
         except Exception:  # a damaged part is evaluated again
             part.unlink(missing_ok=True)
     return out
 
 
-def _fingerprint(plan: SweepPlan) -> str:
+def _fingerprint(plan: AnyPlan) -> str:
+    if isinstance(plan, CampaignSweep):
+        return plan.fingerprint()
     text = json.dumps(plan.sweep.model_dump(mode="json"), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _check_size(plan: SweepPlan, target: Path, yes: bool) -> None:
-    probe = evaluate_chunk(plan, 0, 1).columns
-    row_bytes = 8 * len(probe) + 16
+def _name(plan: AnyPlan) -> str:
+    return plan.name if isinstance(plan, CampaignSweep) else str(plan.sweep.name)
+
+
+def _chunk_size(plan: AnyPlan) -> int:
+    return plan.chunk_size if isinstance(plan, CampaignSweep) else plan.sweep.chunk_size
+
+
+def _check_size(plan: AnyPlan, target: Path, yes: bool) -> None:
+    if isinstance(plan, CampaignSweep):  # no probe (it would render): rows of ~40 numbers
+        row_bytes = (8 * 40 + 16) * max(len(plan.fast.rois) if plan.fast else 2, 1)
+    else:
+        row_bytes = 8 * len(evaluate_chunk(plan, 0, 1).columns) + 16
     total = plan.n * row_bytes
     parent = next(p for p in [target, *target.parents] if p.exists())
     free = shutil.disk_usage(parent).free
     if (plan.n > _MAX_CONFIGS or total > free / 4) and not yes:
         raise ParameterError(
-            f"sweep {plan.sweep.name!r}: {plan.n} configurations, about {total / 1e9:.2f} GB of "
+            f"sweep {_name(plan)!r}: {plan.n} configurations, about {total / 1e9:.2f} GB of "
             f"results against {free / 1e9:.1f} GB free on {parent}; pass --yes to run it anyway"
         )
 
 
 def _start(
-    plan: SweepPlan, target: Path, real: Path, *, resume: bool, overwrite: bool
+    plan: AnyPlan, target: Path, real: Path, *, resume: bool, overwrite: bool
 ) -> tuple[Path, list[Chunk]]:
     """The partial folder (new, or the killed run's when resuming) and the chunks."""
-    state = {"fingerprint": _fingerprint(plan), "chunk_size": plan.sweep.chunk_size}
+    state = {"fingerprint": _fingerprint(plan), "chunk_size": _chunk_size(plan)}
     partial = open_partial(
         target,
         real,
@@ -151,16 +176,19 @@ def _start(
         made_from="sweep file",
         on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
     )
-    return partial, chunk_ranges(plan.n, plan.sweep.chunk_size)
+    return partial, chunk_ranges(plan.n, _chunk_size(plan))
 
 
-def _in_process(plan: SweepPlan, chunks: Sequence[Chunk]) -> Iterator[tuple[int, int, Any]]:
+def _in_process(plan: AnyPlan, chunks: Sequence[Chunk]) -> Iterator[tuple[int, int, Any]]:
     for i, s, e in chunks:
-        yield i, e - s, _table(evaluate_chunk(plan, s, e).columns)
+        if isinstance(plan, CampaignSweep):
+            yield i, e - s, rows_table(chunk_rows(plan, s, e), plan)
+        else:
+            yield i, e - s, _table(evaluate_chunk(plan, s, e).columns)
 
 
 def run_sweep(
-    plan: SweepPlan,
+    plan: AnyPlan,
     out_dir: str | os.PathLike[str],
     *,
     workers: int | None = None,
@@ -177,8 +205,10 @@ def run_sweep(
 
     Parameters
     ----------
-    plan : SweepPlan
-        From :func:`~flickervideo.sweep.load_sweep`.
+    plan : CampaignSweep or SweepPlan
+        From :func:`~flickervideo.sweep.load_campaign_sweep` (rows per configuration and ROI),
+        or the engine's own plan (:func:`~flickervideo.sweep.load_sweep`: one row per
+        configuration).
     out_dir : path-like
         The folder; an earlier sweep there is replaced, anything else needs ``overwrite``.
     workers : int, optional
@@ -223,7 +253,9 @@ def run_sweep(
             partial,
             real,
             marker=MARKER,
-            record=_record(plan, len(chunks), engine, timing.finish(), files, command),
+            record=_record(
+                plan, len(chunks), engine, timing.finish(), files, command, partial / "results"
+            ),
             on_error=lambda folder, exc: _keep_or_remove(folder, exc, target),
         )
     assert timing.total_s is not None
@@ -231,32 +263,36 @@ def run_sweep(
 
 
 def _record(
-    plan: SweepPlan,
+    plan: AnyPlan,
     chunks: int,
     engine: str,
     timing: RunTiming,
     files: list[str],
     command: list[str] | None,
+    results: Path | None = None,
 ) -> dict[str, Any]:
     """The content of ``sweep.json``: the resolved file, the chunking, engine, times, versions."""
+    if isinstance(plan, CampaignSweep):
+        head = campaign_record(plan, results)
+    else:
+        head = {"sweep": plan.sweep.model_dump(mode="json"), "results": _RESULTS}
     return {
         "kind": "flickervideo sweep",
-        "sweep": plan.sweep.model_dump(mode="json"),
+        **head,
         "configurations": plan.n,
         "space": plan.space.kind,
         "axes": list(plan.space.paths),
-        "chunking": {"chunk_size": plan.sweep.chunk_size, "chunks": chunks},
+        "chunking": {"chunk_size": _chunk_size(plan), "chunks": chunks},
         "engine": engine,
         "seconds": timing.total_s,
         "timing": timing.record(),
-        "results": "results/: Parquet, one row per configuration (pyarrow.parquet.read_table)",
         "files": files,
         **provenance(command=command),
     }
 
 
 def _evaluate(
-    plan: SweepPlan,
+    plan: AnyPlan,
     partial: Path,
     chunks: list[Chunk],
     workers: int | None,
@@ -267,13 +303,14 @@ def _evaluate(
 ) -> str:
     """Evaluate the chunks without a part into ``partial``, timed into ``timing``: the engine."""
     results = partial / "results"
-    done = _done(results, chunks)  # once: each part's metadata read once, not once per chunk
+    campaign = isinstance(plan, CampaignSweep)
+    done = _done(results, chunks, campaign)  # once: each part read once, not once per chunk
     todo = [c for c in chunks if c[0] not in done]
     with open_engine(
-        chunk_ipc,
+        rows_ipc if campaign else chunk_ipc,
         todo,
         in_process=functools.partial(_in_process, plan),
-        head=(plan_payload(plan),),
+        head=(plan.payload() if isinstance(plan, CampaignSweep) else plan_payload(plan),),
         workers=workers,
         scheduler=scheduler,
         starting=None if phase is None else lambda what: phase(what, 0, ""),
