@@ -62,7 +62,7 @@ OLD_FORM = (
 #: ``fdi_x_dark`` and the truth).
 ROW_FORM = ("x_mean", "x_min", "x_max", "fmi", "fdi", "mmp", "x_ref_off", "x_ref_on",
             "saturated", "dominant_frequency_hz")  # fmt: skip
-_TRUTH = ("mean_au", "min_au", "max_au", "fmi", "mmp", "x_dark")
+_TRUTH = ("mean_au", "min_au", "max_au", "fmi", "mmp")
 _ENTRY_OWN = {"name", "roi", "plane", "x", "y", "width", "height", "frames", "mean", "min",
               "max", "fdi_note", "mmp_note", "x_ref_on_kind", "raw_saturated",
               *ROW_FORM}  # fmt: skip
@@ -172,12 +172,20 @@ def _of_payload(text: str) -> CampaignSweep:
     return campaign_sweep(plan_of_payload(payload["plan"]))
 
 
-def _fdi_x_dark(series: np.ndarray, truth: dict[str, Any], threshold: float) -> Any:
-    """FDI of a measured series against the ROI's exact dark level (the engine's FDI)."""
-    if truth.get("x_dark") is None:
-        return None
+def _fdi_x_dark(series: np.ndarray, truth: dict[str, Any], scene: Any) -> Any:
+    """FDI of a measured series against the ROI's exact dark level (the engine's FDI).
+
+    The truth's x_dark is the light's lowest level before the pixel's clip; one exposure of the
+    paper pixel clips it at the full well, as the series is.
+    """
+    if truth.get("x_dark") is None or truth.get("light_steady"):
+        return None  # a steady light's one level is no off level: undefined, as the engine says
+    dark = float(truth["x_dark"])
+    if scene.paper is not None and len(scene.paper.full_wells_au) == 1:
+        dark = min(dark, scene.paper.full_wells_au[0])
+    threshold = scene.measure.threshold
     ctx = MetricContext(
-        x_ref_off=np.array([truth["x_dark"]]),
+        x_ref_off=np.array([dark]),
         threshold=threshold,
         light_steady=np.array([bool(truth.get("light_steady", False))]),
     )
@@ -198,8 +206,10 @@ def config_rows(sweep: CampaignSweep, config_id: int) -> list[dict[str, Any]]:
         row.update(values)
         row.update(x_mean=ent["mean"], x_min=ent["min"], x_max=ent["max"])
         row.update((k, ent.get(k)) for k in ROW_FORM[3:])
-        row.update((k, v) for k, v in ent.items() if k not in _ENTRY_OWN)
-        row["fdi_x_dark"] = _fdi_x_dark(item["series"], truth, scene.measure.threshold)
+        for k, v in ent.items():  # the plug-ins' outputs; a mapping flattened (key.sub)
+            if k not in _ENTRY_OWN:
+                row.update({f"{k}.{s}": w for s, w in v.items()} if isinstance(v, dict) else {k: v})
+        row["fdi_x_dark"] = _fdi_x_dark(item["series"], truth, scene)
         row.update((f"truth_{k}", truth.get(k)) for k in _TRUTH)
         rows.append(row)
     return rows

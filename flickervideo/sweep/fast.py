@@ -255,6 +255,5 @@ def _row(
     row.update(
         fdi_x_dark=v("fdi"), truth_mean_au=v("x_mean"), truth_min_au=v("x_min"),
         truth_max_au=v("x_max"), truth_fmi=v("fmi"), truth_mmp=v("mmp_segment_mean"),
-        truth_x_dark=v("x_ref_off"),
     )  # fmt: skip
     return row
