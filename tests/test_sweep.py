@@ -23,8 +23,10 @@ import jsonschema
 import numpy as np
 import pytest
 import yaml
+from _old_sweeps import OLD
 from _reference_waveforms import quad_integral, reference
 
+from flickervideo.campaign import campaign_schema
 from flickervideo.config.keys import set_key
 from flickervideo.errors import FlickerVideoError, ParameterError, SceneError
 from flickervideo.isp.merge import alpha
@@ -40,6 +42,7 @@ from flickervideo.sweep import (
     sweep_from_dict,
     sweep_schema,
 )
+from flickervideo.sweep.campaign import chunk_rows, load_campaign_sweep
 from flickervideo.timing import ExposureTiming
 
 PWM = {
@@ -147,32 +150,38 @@ def dc_signal(level: float, data: dict[str, Any]) -> float:
 
 # -- the shipped sweeps --------------------------------------------------------------------------
 def test_p2020_sweep_reproduces_the_study():
-    plan = load_sweep(shipped_sweep("p2020"))
-    cols = evaluate_chunk(plan, 0, plan.n).columns
+    """The shipped campaign p2020 (its rows, by the fast path) is the study, row for row.
+
+    The study's own columns beyond these (the other MMP references, the phase averages) are
+    the engine's, checked against the old file here and byte for byte in results.csv by
+    tests/test_render_digests.py.
+    """
+    rows = chunk_rows(load_campaign_sweep("p2020"), 0, 24)
     study = run_p2020_study()
-    assert plan.n == len(study.results) == 24
+    assert len(rows) == len(study.results) == 24
+    for row, r in zip(rows, study.results, strict=True):
+        assert row["lights[name=led].source.frequency_hz"] == r.frequency_hz
+        assert row["lights[name=led].source.duty_cycle"] == r.duty_cycle
+        assert row["camera.exposure_ms"] == r.exposure_ms
+        for k, o in {"fmi": "fmi", "fdi_x_dark": "fdi", "mmp": "mmp_segment_mean",
+                     "truth_min_au": "x_min", "truth_max_au": "x_max"}.items():  # fmt: skip
+            assert abs(row[k] - r.row[o]) <= 1e-12, (k, row[k], r.row[o])
+    old = sweep_from_dict(dict(OLD["p2020"], phase_averaged=True), name="p2020")
+    cols = evaluate_chunk(old, 0, 24).columns
     for i, r in enumerate(study.results):
-        assert cols["light.frequency_hz"][i] == r.frequency_hz
-        assert cols["light.duty_cycle"][i] == r.duty_cycle
-        assert cols["camera.exposure_ms"][i] == r.exposure_ms
-        for k in (
-            "fmi",
-            "fdi",
-            "mmp_on_level",
-            "mmp_dc_equivalent",
-            "mmp_segment_mean",
-            "fmi_phase_avg",
-            "fdi_phase_avg",
-            "mmp_on_level_phase_avg",
-            "x_min",
-            "x_max",
-        ):
+        for k in ("mmp_on_level", "mmp_dc_equivalent", "fmi_phase_avg", "fdi_phase_avg",
+                  "mmp_on_level_phase_avg"):  # fmt: skip
             assert abs(cols[k][i] - r.row[k]) <= 1e-12, (k, i)
 
 
-@pytest.mark.parametrize("name", sorted(p.stem for p in SHIPPED.glob("*.yaml")))
+def _old(name: str) -> Any:
+    """The engine's plan of a shipped sweep's old file (the fast path's input)."""
+    return sweep_from_dict(copy.deepcopy(OLD[name]), name=name)
+
+
+@pytest.mark.parametrize("name", sorted(OLD))
 def test_shipped_sweeps_against_the_scalar_models(name):
-    plan = load_sweep(shipped_sweep(name))
+    plan = _old(name)
     rng = np.random.default_rng(8)
     ids = sorted({0, plan.n - 1, *rng.integers(0, plan.n, 4).tolist()})
     for cid in ids:
@@ -207,7 +216,7 @@ def test_shipped_sweeps_against_the_scalar_models(name):
 
 @pytest.mark.parametrize("name", ["p2020", "lfm_map", "hdr_merge"])
 def test_shipped_sweeps_against_quadrature(name):
-    plan = load_sweep(shipped_sweep(name))
+    plan = _old(name)
     cid = plan.n // 3
     data = config(plan, cid)
     data["camera"]["frames"] = 12  # quadrature is slow; the windows are the sweep's
@@ -222,7 +231,9 @@ def test_shipped_sweeps_against_quadrature(name):
 
 
 def test_shipped_sweeps_follow_the_schema():
-    schema = sweep_schema()
+    """The shipped sweeps are campaign files; the old form keeps its own schema."""
+    jsonschema.Draft202012Validator.check_schema(sweep_schema())
+    schema = campaign_schema()
     jsonschema.Draft202012Validator.check_schema(schema)
     for path in SHIPPED.glob("*.yaml"):
         jsonschema.validate(yaml.safe_load(path.read_text(encoding="utf-8")), schema)

@@ -16,10 +16,11 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import yaml
+from _cli import run_cli
+from _old_sweeps import OLD
 
 from flickervideo.campaign.load import campaign_from_dict
 from flickervideo.errors import ParameterError
-from flickervideo.study.p2020 import run_p2020_study
 from flickervideo.sweep import evaluate_chunk, run_sweep, sweep_from_dict
 from flickervideo.sweep.campaign import (
     campaign_sweep,
@@ -27,8 +28,6 @@ from flickervideo.sweep.campaign import (
     config_rows,
     load_campaign_sweep,
 )
-
-from _cli import run_cli
 
 SCENE = {
     "name": "lamp",
@@ -127,33 +126,6 @@ def _reference_noisy(data):
 
 
 # -- the shipped sweeps against the old files (the old form, run by the engine) ------------------
-_LAMP = {"kind": "pwm", "edge": "rc", "hlc": 0.001, "offset": 0.25, "contrast": 0.5}
-OLD = {
-    "p2020": {
-        "light": dict(_LAMP, frequency_hz=70, duty_cycle=0.1, phase_deg=0),
-        "camera": {"fps": 30, "frames": 300, "exposure_ms": 5, "start_ms": 0},
-        "axes": {"camera.exposure_ms": [5, 11], "light.duty_cycle": [0.1, 0.5, 0.9],
-                 "light.frequency_hz": [70, 89, 241, 415]},
-    },
-    "lfm_map": {
-        "light": dict(_LAMP, frequency_hz=90, duty_cycle=0.5),
-        "camera": {"fps": 30, "frames": 300, "exposure_ms": 11},
-        "axes": {"light.frequency_hz": {"logspace": [50, 2000, 120]},
-                 "light.duty_cycle": {"linspace": [0.05, 0.95, 19]},
-                 "camera.exposure_ms": {"linspace": [1, 20, 20]},
-                 "light.phase_deg": [0, 90, 180, 270]},
-    },
-    "hdr_merge": {
-        "light": {"kind": "pwm", "frequency_hz": 197, "duty_cycle": 0.2, "edge": "rc",
-                  "hlc": 0.002, "offset": 0.0, "contrast": 5.0},
-        "camera": {"fps": 30, "frames": 300},
-        "pixel": {"sensitivity": 1.0, "full_well": 4.0, "hdr": {
-            "timing": "sequential", "exposures": [{"exposure_ms": 11}, {"exposure_ms": 0.6875}],
-            "merge": {"start": 0.8, "end": 0.95}}},
-        "axes": {"pixel.hdr.exposures[1].exposure_ms": {"logspace": [0.02, 11, 40]},
-                 "light.frequency_hz": {"logspace": [60, 2000, 60]}},
-    },
-}  # fmt: skip
 _SAME = {"fmi": "fmi", "fdi_x_dark": "fdi", "mmp": "mmp_segment_mean", "truth_mean_au": "x_mean",
          "truth_min_au": "x_min", "truth_max_au": "x_max"}  # fmt: skip
 
@@ -176,19 +148,6 @@ def test_shipped_sweeps_keep_the_old_files_numbers(name):
             else:
                 assert abs(got - want) <= 1e-12 * max(1.0, abs(want)), (name, cid, k, got, want)
         assert row["saturated"] == bool(cols["saturated"][0])
-
-
-def test_p2020_campaign_reproduces_the_study():
-    rows = chunk_rows(load_campaign_sweep("p2020"), 0, 24)
-    study = run_p2020_study()
-    assert len(rows) == len(study.results) == 24
-    for row, r in zip(rows, study.results, strict=True):
-        assert row["lights[name=led].source.frequency_hz"] == r.frequency_hz
-        assert row["lights[name=led].source.duty_cycle"] == r.duty_cycle
-        assert row["camera.exposure_ms"] == r.exposure_ms
-        for k, o in {"fmi": "fmi", "fdi_x_dark": "fdi", "mmp": "mmp_segment_mean",
-                     "truth_min_au": "x_min", "truth_max_au": "x_max"}.items():  # fmt: skip
-            assert abs(row[k] - r.row[o]) <= 1e-12, (k, row[k], r.row[o])
 
 
 def test_lfm_physical_takes_the_per_configuration_path():
