@@ -37,9 +37,11 @@ from _cli import run_cli
 from _ports import free_port
 
 import flickervideo
+from flickervideo.campaign.load import campaign_from_dict
 from flickervideo.errors import FlickerVideoError, InputError, ParameterError, SceneError
 from flickervideo.sweep import run as run_module
 from flickervideo.sweep import sweep_from_dict
+from flickervideo.sweep.campaign import campaign_sweep
 from flickervideo.sweep.run import run_sweep
 
 PWM = {
@@ -86,14 +88,22 @@ COLUMNS = [
     "mmp_segment_mean",
     "saturated",
 ]
-#: A small sweep of one axis for the command line (its report is one line figure).
+#: A small campaign of one axis for the command line (its report is one line figure): one lamp
+#: through the paper's pixel, its ROI inside it (the fast path).
 CLI_SWEEP: dict[str, Any] = {
     "name": "c",
-    "light": PWM,
-    "camera": {"fps": 30, "frames": 30, "exposure_ms": 11},
-    "axes": {"light.frequency_hz": {"linspace": [50, 2000, 20]}},
+    "scene": {
+        "name": "lamp",
+        "camera": {"width": 8, "height": 8, "fps": 30, "frames": 30, "exposure_ms": 11,
+                   "line_time_us": 0},
+        "sensor": {"model": "paper"},
+        "lights": [{"name": "led", "rect": [0, 0, 8, 8], "source": PWM}],
+        "rois": [{"name": "led", "x": 2, "y": 2, "width": 4, "height": 4, "light": "led"}],
+    },
+    "axes": {"lights[name=led].source.frequency_hz": {"linspace": [50, 2000, 20]}},
     "chunk_size": 6,
-}
+}  # fmt: skip
+FREQUENCY = "lights[name=led].source.frequency_hz"
 METRIC_SOURCE = '''\
 import numpy as np
 
@@ -110,6 +120,18 @@ def sweep(base: dict[str, Any] = SWEEP, **over: Any) -> dict[str, Any]:
     return data
 
 
+def campaign(data: dict[str, Any]) -> Any:
+    """A campaign sweep of plain data (what the command line reads from a file)."""
+    return campaign_sweep(campaign_from_dict(copy.deepcopy(data), name=data.get("name", "c")))
+
+
+def with_camera(data: dict[str, Any], **camera: Any) -> dict[str, Any]:
+    """A campaign whose scene's camera has ``camera`` changed."""
+    out = copy.deepcopy(data)
+    out["scene"]["camera"].update(camera)
+    return out
+
+
 def table(folder: Path) -> pd.DataFrame:
     """The results of a sweep folder as one table, sorted by config_id."""
     df = pd.read_parquet(folder / "results")
@@ -123,6 +145,10 @@ def assert_identical(a: pd.DataFrame, b: pd.DataFrame) -> None:
         x, y = a[col].to_numpy(), b[col].to_numpy()
         if x.dtype.kind == "f":
             assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), col
+        elif x.dtype == object:  # strings, and None where a row has none (plane)
+            assert [None if v is None or v != v else v for v in x] == [
+                None if v is None or v != v else v for v in y
+            ], col
         else:
             assert np.array_equal(x, y), col
 
@@ -384,7 +410,7 @@ def test_two_sweeps_at_once_on_one_cluster_keep_their_chunks(cluster, tmp_path):
     """Two clients (two commands) on one scheduler: each sweep's chunks are its own."""
     runs = {}
     for fps in (30, 25):
-        data = sweep(name=f"fps{fps}", camera={"fps": fps, "frames": 60, "exposure_ms": 11})
+        data = with_camera(sweep(CLI_SWEEP, name=f"fps{fps}"), fps=fps)
         file = write_sweep(tmp_path / f"fps{fps}.yaml", data)
         proc = subprocess.Popen(
             cli(str(file), "-o", str(tmp_path / f"c{fps}"), "--scheduler", cluster, "-q"),
@@ -400,7 +426,7 @@ def test_two_sweeps_at_once_on_one_cluster_keep_their_chunks(cluster, tmp_path):
         finally:
             proc.kill()
         assert proc.returncode == 0, err
-        run_sweep(sweep_from_dict(data), tmp_path / f"r{fps}", workers=1)
+        run_sweep(campaign(data), tmp_path / f"r{fps}", workers=1)
         assert_identical(table(tmp_path / f"c{fps}"), table(tmp_path / f"r{fps}"))
 
 
@@ -418,7 +444,7 @@ def test_the_cli_sends_chunks_to_a_scheduler(cluster, tmp_path):
     at = next(i for i, line in enumerate(lines) if line.startswith(reached))
     assert lines[at].endswith(" s") and lines[at - 1] == reached[:-2] + " ..."
     assert lines[at + 1].startswith("sweep c: evaluating: 0/20 configs")
-    run_sweep(sweep_from_dict(CLI_SWEEP), tmp_path / "ref", workers=1)
+    run_sweep(campaign(CLI_SWEEP), tmp_path / "ref", workers=1)
     assert_identical(table(out), table(tmp_path / "ref"))
 
 
@@ -429,7 +455,7 @@ def test_the_cli_sends_chunks_to_a_scheduler(cluster, tmp_path):
 KILL_SWEEP = sweep(
     CLI_SWEEP,
     name="k",
-    axes={"light.frequency_hz": {"linspace": [50, 2000, 2000]}},
+    axes={FREQUENCY: {"linspace": [50, 2000, 2000]}},
     chunk_size=5,
 )
 KILL_CHUNKS = 2000 // 5
@@ -462,7 +488,7 @@ def test_a_killed_sweep_resumes_to_the_same_table(tmp_path):
     assert 0 < len(kept) < KILL_CHUNKS
 
     # an edited file does not resume the other sweep's parts, and leaves them alone
-    write_sweep(file, sweep(KILL_SWEEP, camera={"fps": 25, "frames": 30, "exposure_ms": 11}))
+    write_sweep(file, with_camera(KILL_SWEEP, fps=25))
     done = run_subprocess(str(file), "-o", str(target), "--workers", "1", "--resume", cwd=tmp_path)
     assert done.returncode == 2 and done.stdout == ""
     line = one_error_line(done.stderr)
@@ -505,8 +531,8 @@ def test_resume_without_a_partial_folder_fails(tmp_path):
 
 
 def test_resume_reads_each_part_once(tmp_path, monkeypatch):
-    """Resuming a partial folder of many parts checks each part's metadata once."""
-    plan = sweep_from_dict(sweep(CLI_SWEEP, chunk_size=1))
+    """Resuming a partial folder of many parts checks each part once."""
+    plan = campaign(sweep(CLI_SWEEP, chunk_size=1))
     target = tmp_path / "out"
     run_sweep(plan, target, workers=1)
     partial = tmp_path / ".out.sweep-partial"
@@ -518,8 +544,8 @@ def test_resume_reads_each_part_once(tmp_path, monkeypatch):
         encoding="utf-8",
     )
     calls = []
-    real = pq.read_metadata
-    monkeypatch.setattr(pq, "read_metadata", lambda *a, **k: calls.append(a) or real(*a, **k))
+    real = run_module._whole
+    monkeypatch.setattr(run_module, "_whole", lambda *a, **k: calls.append(a) or real(*a, **k))
     seen: list[int] = []
     before = table(target)
     run_sweep(plan, target, workers=1, resume=True, progress=seen.append)
@@ -828,4 +854,4 @@ def test_a_metric_option_adds_a_column(tmp_path):
     assert np.array_equal(df["spread"], df["x_max"] - df["x_min"])
     summary = (tmp_path / "o" / "summary.md").read_text(encoding="utf-8")
     assert "## Metric test: spread" in summary
-    assert os.path.isfile(tmp_path / "o" / "figures" / "agreement_spread.png")
+    assert os.path.isfile(tmp_path / "o" / "figures" / "led__agreement_spread.png")

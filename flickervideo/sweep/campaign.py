@@ -33,7 +33,7 @@ import numpy as np
 from ..campaign.load import absolute_metric, campaign_from_dict, load_campaign
 from ..campaign.plan import CampaignPlan, plan_of_payload, plan_payload
 from ..config.yaml import read_yaml
-from ..errors import ParameterError
+from ..errors import FlickerVideoError, ParameterError
 from ..metrics import Metric, MetricContext, get_metric
 from .fast import FastPath, fast_path, fast_rows
 from .load import shipped_sweep
@@ -112,11 +112,12 @@ class CampaignSweep:
 
 
 def _further(plan: CampaignPlan) -> tuple[Metric, ...]:
+    """The metrics beyond those measure always gives, by their absolute names, oriented."""
     out = []
-    for item in plan.campaign.metrics or []:
-        name, higher_is = (item, None) if isinstance(item, str) else (item.metric, item.higher_is)
+    for name, item in zip(plan.metrics, plan.campaign.metrics or [], strict=True):
         if name in _ALWAYS:
             continue
+        higher_is = None if isinstance(item, str) else item.higher_is
         metric = get_metric(name)
         out.append(metric if higher_is is None else metric.oriented(higher_is))
     return tuple(out)
@@ -151,15 +152,16 @@ def load_campaign_sweep(
         raise ParameterError(OLD_FORM.format(file=p))
     plan = load_campaign(p, what="sweep")
     if extra_metrics:
-        given = list(plan.campaign.metrics or [])
-        named = {m if isinstance(m, str) else m.metric for m in given}
+        given = data.get("metrics") or []
+        named = {m if isinstance(m, str) else m.get("metric") for m in given}
         extra = [absolute_metric(m, Path.cwd()) for m in extra_metrics if m not in named]
-        data = dict(data, metrics=[*(m if isinstance(m, str) else m.model_dump() for m in given),
-                                   *extra])  # fmt: skip
-        if not isinstance(data["scene"], dict):
-            data["scene"] = str((p.parent / data["scene"]).resolve()) if (
-                p.parent / data["scene"]).exists() else data["scene"]  # fmt: skip
-        plan = campaign_from_dict(data, name=plan.name, base=p.parent)
+        data = dict(data, metrics=[*given, *extra])
+        if isinstance(data["scene"], str) and (p.parent / data["scene"]).exists():
+            data["scene"] = str((p.parent / data["scene"]).resolve())
+        try:
+            plan = campaign_from_dict(data, name=plan.name, base=p.parent)
+        except FlickerVideoError as exc:
+            raise ParameterError(f"--metric: {exc}") from None
     return campaign_sweep(plan)
 
 
