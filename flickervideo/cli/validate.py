@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
             return _validate_campaign(args.scene)
     elif shipped_scene(args.scene) is None and Path(args.scene).parent == Path("."):
         if _shipped_sweep(args.scene):
-            return _validate_sweep(args.scene)  # load_sweep finds shipped sweeps by name
+            return _validate_sweep(args.scene)  # shipped sweeps are found by name
         if _shipped_campaign(args.scene):
             return _validate_campaign(args.scene)
         raise _not_found(args.scene)
@@ -124,13 +124,16 @@ def _validate_campaign(path: str) -> int:
 
 
 def _validate_sweep(path: str) -> int:
-    from ..sweep import load_sweep
+    """A shipped sweep (a campaign file) by name, or a file of the old sweep form (refused)."""
+    from ..sweep.campaign import load_campaign_sweep
 
-    plan = load_sweep(path)
-    s = plan.sweep
+    sweep = load_campaign_sweep(path)
+    plan = sweep.plan
+    metrics = f"; metrics {', '.join(plan.metrics)}" if plan.metrics else ""
+    scene = plan.scene.get("name", plan.scene_name)
     print(
-        f"{path}: valid sweep {s.name!r}: {plan.n} configurations ({plan.space.kind} over "
-        f"{', '.join(plan.space.paths)}), {s.camera.frames} frames each; metrics "
-        f"{', '.join(m.name for m in plan.metrics)}"
+        f"{path}: valid sweep {sweep.name!r}: {plan.n} configurations of the scene "
+        f"{scene!r} ({plan.space.kind} over {', '.join(plan.space.paths)}), "
+        f"evaluated {sweep.path_note}{metrics}"
     )
     return 0

@@ -153,12 +153,13 @@ def _summary(
     timing: RunTiming | None,
 ) -> str:
     c = sweep.plan.campaign
+    scene = sweep.plan.scene.get("name", sweep.plan.scene_name)
     lines = [f"# Sweep {sweep.name}: summary\n"]
     if c.description:
         lines.append(f"{c.description}\n")
     lines.append(
         f"{sweep.n} configurations ({sweep.space.kind} over {', '.join(sweep.space.paths)}) of "
-        f"the scene {sweep.plan.scene_name}; ROIs {', '.join(rois)}; evaluated {sweep.path_note}."
+        f"the scene {scene}; ROIs {', '.join(rois)}; evaluated {sweep.path_note}."
         "\n"
     )
     if len(shown) < len(rois):

@@ -30,11 +30,16 @@ def sweep_page(folder: Path, out: Path) -> str:
 
     rec = read_json(folder / "sweep.json")
     said: list[str] = []
-    try:
-        plan = sweep_from_dict(rec["sweep"], name=str(rec["sweep"].get("name", folder.name)))
-    except (FlickerVideoError, KeyError) as exc:
-        plan = None
-        said.append(f"the sweep could not be rebuilt from sweep.json ({exc}): figures only")
+    plan = None
+    if "campaign" in rec:  # rows per (configuration, ROI): summary.md holds each ROI's tables
+        rec = dict(rec, sweep=rec["campaign"])
+        said.append(f"a campaign sweep ({rec.get('path')}): the tables of each ROI are in "
+                    "summary.md; the figures are below")  # fmt: skip
+    else:
+        try:
+            plan = sweep_from_dict(rec["sweep"], name=str(rec["sweep"].get("name", folder.name)))
+        except (FlickerVideoError, KeyError) as exc:
+            said.append(f"the sweep could not be rebuilt from sweep.json ({exc}): figures only")
     page = Page(
         f"Sweep: {rec.get('sweep', {}).get('name', folder.name)}",
         f"{folder}: {rec.get('configurations')} configurations",
