@@ -325,10 +325,10 @@ def test_the_shipped_paper_hdr_scene_shows_the_merge_artefact_its_comment_descri
 
 def test_the_shipped_paper_hdr_lamp_is_the_hdr_merge_sweeps_series_at_its_point(tmp_path):
     """The scene's comment: one point of sweeps/hdr_merge.yaml, the same numbers."""
-    sweep = yaml.safe_load(shipped_sweep("hdr_merge").read_text(encoding="utf-8"))
-    pixel, hdr = sweep["pixel"], sweep["pixel"]["hdr"]
+    sweep = yaml.safe_load(shipped_sweep("hdr_merge").read_text(encoding="utf-8"))["scene"]
+    pixel, hdr = sweep["sensor"], sweep["hdr"]
     exposures = (hdr["exposures"][0]["exposure_ms"], 0.6875)  # the scene's point of the axis
-    light = from_dict(sweep["light"] | {"frequency_hz": 197.0})
+    light = from_dict(sweep["lights"][0]["source"] | {"frequency_hz": 197.0})
     batch = Batch(
         ids=np.array([0]),
         fps=sweep["camera"]["fps"],
@@ -339,7 +339,7 @@ def test_the_shipped_paper_hdr_lamp_is_the_hdr_merge_sweeps_series_at_its_point(
         exposures_ms=exposures,
         offsets_ms=hdr_offsets(exposures, hdr["timing"], 0.0, None),
         gains=(pixel["sensitivity"],) * 2,
-        full_wells=(pixel["full_well"],) * 2,
+        full_wells=(pixel["full_well_au"],) * 2,
         merge=(hdr["merge"]["start"], hdr["merge"]["end"]),
         noise=None,
     )

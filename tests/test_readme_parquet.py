@@ -61,9 +61,14 @@ def test_the_readme_reads_parquet_without_pandas():
 
 
 def test_the_readme_parquet_examples_run_without_pandas(tmp_path):
-    sweep = {"name": "my_map", "light": {"kind": "pwm", "frequency_hz": 90, "duty_cycle": 0.5},
-             "camera": {"fps": 30, "frames": 30, "exposure_ms": 5},
-             "axes": {"light.frequency_hz": [70, 90, 110]}}  # fmt: skip
+    lamp = {"name": "lamp", "camera": {"width": 8, "height": 8, "fps": 30, "frames": 30,
+                                       "exposure_ms": 5, "line_time_us": 0},
+            "sensor": {"model": "paper"},
+            "lights": [{"name": "led", "rect": [0, 0, 8, 8],
+                        "source": {"kind": "pwm", "frequency_hz": 90, "duty_cycle": 0.5}}],
+            "rois": [{"name": "led", "x": 2, "y": 2, "width": 4, "height": 4, "light": "led"}]}
+    sweep = {"name": "my_map", "scene": lamp,
+             "axes": {"lights[name=led].source.frequency_hz": [70, 90, 110]}}  # fmt: skip
     (tmp_path / "my_map.yaml").write_text(yaml.safe_dump(sweep), encoding="utf-8")
     dataset = {"name": "led_patch", "scene": SCENE, "formats": ["exr"],
                "axes": {"lights[name=led].source.frequency_hz": [90.5, 301]}}  # fmt: skip
