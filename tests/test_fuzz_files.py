@@ -1,7 +1,7 @@
 """Fuzzed scene and sweep files: every mutant is refused with one named line, or works.
 
-Where the cases come from: the shipped scenes (``flickervideo/scenes/*.yaml``) and sweeps
-(``flickervideo/sweeps/*.yaml``), mutated by hypothesis (``derandomize=True``: the same mutants
+Where the cases come from: the shipped scenes (``flickervideo/scenes/*.yaml``) and the sweep
+engine's input form (the old sweep files, ``tests/_old_sweeps.py``), mutated by hypothesis (``derandomize=True``: the same mutants
 on every run). A mutation replaces a value with a hostile one (an integer of 400 digits, NaN,
 inf, negative numbers, strings with control characters or lone surrogates, nulls, lists,
 mappings, nesting 1000 deep, long and non-ASCII text), drops a key or adds one. Each mutant is
@@ -33,6 +33,7 @@ from typing import Any
 import jsonschema
 import pytest
 import yaml
+from _old_sweeps import OLD
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
@@ -48,7 +49,9 @@ from flickervideo.sweep.spec import SweepFile
 
 PACKAGE = Path(str(resources.files("flickervideo")))
 SCENES = {p.stem: yaml.safe_load(p.read_text("utf-8")) for p in (PACKAGE / "scenes").glob("*.yaml")}
-SWEEPS = {p.stem: yaml.safe_load(p.read_text("utf-8")) for p in (PACKAGE / "sweeps").glob("*.yaml")}
+#: The engine's input form (the old sweep files, read internally by the fast path and the study);
+#: the shipped sweeps are campaign files now, whose loader is the campaign's (test_campaign.py).
+SWEEPS = {name: dict(copy.deepcopy(doc), name=name) for name, doc in OLD.items()}
 SCENE_SCHEMA = jsonschema.Draft202012Validator(json_schema())
 SWEEP_SCHEMA = jsonschema.Draft202012Validator(sweep_schema())
 
