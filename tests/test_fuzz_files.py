@@ -3,9 +3,10 @@
 Where the cases come from: the shipped scenes (``flickervideo/scenes/*.yaml``) and the sweep
 engine's input form (the old sweep files, ``tests/_old_sweeps.py``), mutated by hypothesis
 (``derandomize=True``: the same mutants on every run). A mutation replaces a value with a
-hostile one (an integer of 400 digits, NaN, inf, negative numbers, strings with control characters or lone surrogates, nulls, lists,
-mappings, nesting 1000 deep, long and non-ASCII text), drops a key or adds one. Each mutant is
-written out as YAML and read back by the loader, as a user's file is.
+hostile one (an integer of 400 digits, NaN, inf, negative numbers, strings with control
+characters or lone surrogates, nulls, lists, mappings, nesting 1000 deep, long and non-ASCII
+text), drops a key or adds one. Each mutant is written out as YAML and read back by the loader,
+as a user's file is.
 
 What is asserted (the one-line errors of ``docs/design.md``, "Safety"):
 

@@ -66,7 +66,8 @@ def test_the_readme_parquet_examples_run_without_pandas(tmp_path):
             "sensor": {"model": "paper"},
             "lights": [{"name": "led", "rect": [0, 0, 8, 8],
                         "source": {"kind": "pwm", "frequency_hz": 90, "duty_cycle": 0.5}}],
-            "rois": [{"name": "led", "x": 2, "y": 2, "width": 4, "height": 4, "light": "led"}]}
+            "rois": [{"name": "led", "x": 2, "y": 2, "width": 4, "height": 4,
+                      "light": "led"}]}  # fmt: skip
     sweep = {"name": "my_map", "scene": lamp,
              "axes": {"lights[name=led].source.frequency_hz": [70, 90, 110]}}  # fmt: skip
     (tmp_path / "my_map.yaml").write_text(yaml.safe_dump(sweep), encoding="utf-8")
