@@ -1,3 +1,4 @@
+from .campaign import CampaignSweep, load_campaign_sweep
 from .engine import BATCH, ChunkResult, SweepPlan, evaluate_chunk, plan_sweep
 from .load import SHIPPED, load_sweep, shipped_sweep, sweep_from_dict, sweep_schema
 from .run import MARKER, SweepResult, run_sweep
@@ -9,6 +10,7 @@ __all__ = [
     "MARKER",
     "SHIPPED",
     "AxisError",
+    "CampaignSweep",
     "ChunkResult",
     "Space",
     "SweepFile",
@@ -16,6 +18,7 @@ __all__ = [
     "SweepResult",
     "build_space",
     "evaluate_chunk",
+    "load_campaign_sweep",
     "load_sweep",
     "plan_sweep",
     "run_sweep",
