@@ -170,7 +170,10 @@ def fast_path(plan: CampaignPlan, metrics: tuple[Any, ...]) -> FastPath | str:
                 return f"the swept key {path} (not a light's, the camera's timing or the pixel's)"
             if m == "camera.exposure_ms" and scene.hdr is not None:
                 return "camera.exposure_ms swept with HDR exposures"
-        sweep = SweepFile.model_validate(_sweep_data(scene, j, (roi.y, roi.y + roi.height)))
+        rows = (roi.y, roi.y + roi.height)
+        if scene.camera.line_time_us == 0 and "camera.line_time_us" not in mapped:
+            rows = (roi.y, roi.y + 1)  # a global shutter: every row is the same, one is enough
+        sweep = SweepFile.model_validate(_sweep_data(scene, j, rows))
         plans.append(plan_sweep(sweep))
         paths.append(tuple(m if isinstance(m, str) else None for m in mapped))
     return FastPath(tuple(r.name for r in scene.rois), tuple(plans), tuple(paths), metrics)
@@ -225,35 +228,36 @@ def fast_rows(fast: FastPath, plan: CampaignPlan, start: int, stop: int) -> list
                     col[sel] = v
         per_roi.append(cols)
     extra = tuple(k for k in per_roi[0] if k not in _ENGINE) if per_roi else ()
-    rows = []
-    for i in range(stop - start):
-        for name, cols in zip(fast.rois, per_roi, strict=True):
-            rows.append(_row(plan, int(ids[i]), name, cols, i, values, extra))
-    return rows
+    head = [("config_id", ids.tolist())]
+    head += [(p, [plain(v) for v in values[p]]) for p in plan.space.paths]
+    tables = [
+        _columns(cols, extra, name, head) for name, cols in zip(fast.rois, per_roi, strict=True)
+    ]
+    n = stop - start
+    return [dict(zip(t.keys(), row, strict=True)) for i in range(n) for t in tables
+            for row in [[c[i] for c in t.values()]]]  # fmt: skip
 
 
-def _row(
-    plan: CampaignPlan,
-    cid: int,
-    roi: str,
+def _columns(
     cols: dict[str, npt.NDArray[Any]],
-    i: int,
-    values: dict[str, npt.NDArray[Any]],
     extra: tuple[str, ...],
-) -> dict[str, Any]:
-    def v(name: str) -> Any:
-        return _none_nan(cols[name][i : i + 1])[0]
-
-    row: dict[str, Any] = {"config_id": cid, "roi": roi, "plane": None}
-    row.update((p, plain(values[p][i])) for p in plan.space.paths)
-    row.update(
-        x_mean=v("x_mean"), x_min=v("x_min"), x_max=v("x_max"), fmi=v("fmi"), fdi=None,
-        mmp=v("mmp_segment_mean"), x_ref_off=None, x_ref_on=v("x_ref_segment_mean"),
-        saturated=bool(cols["saturated"][i]), dominant_frequency_hz=v("dominant_frequency"),
-    )  # fmt: skip
-    row.update((k, v(k)) for k in extra)
-    row.update(
-        fdi_x_dark=v("fdi"), truth_mean_au=v("x_mean"), truth_min_au=v("x_min"),
-        truth_max_au=v("x_max"), truth_fmi=v("fmi"), truth_mmp=v("mmp_segment_mean"),
-    )  # fmt: skip
-    return row
+    roi: str,
+    head: list[tuple[str, list[Any]]],
+) -> dict[str, list[Any]]:
+    """One ROI's columns in the row form, as Python values (NaN as None)."""
+    n = len(head[0][1])
+    v = {k: _none_nan(c) for k, c in cols.items()}
+    none = [None] * n
+    out = dict(head[:1])
+    out |= {"roi": [roi] * n, "plane": none}
+    out |= dict(head[1:])
+    out |= {"x_mean": v["x_mean"], "x_min": v["x_min"], "x_max": v["x_max"], "fmi": v["fmi"],
+            "fdi": none, "mmp": v["mmp_segment_mean"], "x_ref_off": none,
+            "x_ref_on": v["x_ref_segment_mean"],
+            "saturated": [bool(b) for b in cols["saturated"]],
+            "dominant_frequency_hz": v["dominant_frequency"]}  # fmt: skip
+    out |= {k: v[k] for k in extra}
+    out |= {"fdi_x_dark": v["fdi"], "truth_mean_au": v["x_mean"], "truth_min_au": v["x_min"],
+            "truth_max_au": v["x_max"], "truth_fmi": v["fmi"],
+            "truth_mmp": v["mmp_segment_mean"]}  # fmt: skip
+    return out
