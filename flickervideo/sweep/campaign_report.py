@@ -67,6 +67,14 @@ def _directions(sweep: CampaignSweep, columns: list[str]) -> dict[str, str | Non
     return out
 
 
+def _all_null(results: Path, columns: list[str]) -> list[str]:
+    """The columns that hold no value in any row (``fdi`` without an off reference)."""
+    import pyarrow.dataset as ds
+
+    table = ds.dataset(results, format="parquet").to_table(columns=columns)
+    return [c for c in columns if table.column(c).null_count == table.num_rows]
+
+
 def _roi_table(results: Path, roi: str, keep: list[str], into: Path) -> None:
     """One ROI's rows (its first plane) as a results folder of one part."""
     import pyarrow.compute as pc
@@ -103,6 +111,8 @@ def write_campaign_report(
     rois = list(dict.fromkeys(ds.dataset(results).to_table(columns=["roi"])["roi"].to_pylist()))
     shown = rois[:MAX_ROIS]
     keep = [c for c in names if c not in _NOT_DRAWN and not c.startswith("truth_")]
+    empty = _all_null(results, keep)
+    keep = [c for c in keep if c not in empty]
     directions = _directions(sweep, keep)
     view = _View(sweep.space, sweep.n, _Declared(sweep.name, sweep.plan.campaign.axes,
                                                  list(sweep.plan.campaign.metrics or []),
@@ -139,6 +149,12 @@ def write_campaign_report(
                 sections += _test_section(view, items)  # type: ignore[arg-type]
     if timing is not None:
         timing.finish()
+    if empty:
+        sections.append(
+            f"No value in any row (no table, no figure): {', '.join(empty)}"
+            + (" (the scene's measure gives no off reference; fdi_x_dark is FDI against the "
+               "light's own off level)" if "fdi" in empty else "") + ".\n"
+        )  # fmt: skip
     text = _summary(sweep, rois, shown, sections, written, timing)
     (folder / "summary.md").write_text(text, encoding="utf-8")
     return [*written, "summary.md"]
