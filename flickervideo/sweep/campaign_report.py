@@ -67,16 +67,12 @@ def _directions(sweep: CampaignSweep, columns: list[str]) -> dict[str, str | Non
     return out
 
 
-def _all_null(results: Path, columns: list[str]) -> list[str]:
-    """The columns that hold no value in any row (``fdi`` without an off reference)."""
-    import pyarrow.dataset as ds
+def _roi_table(results: Path, roi: str, keep: list[str], into: Path) -> list[str]:
+    """One ROI's rows (its first plane) as a results folder of one part.
 
-    table = ds.dataset(results, format="parquet").to_table(columns=columns)
-    return [c for c in columns if table.column(c).null_count == table.num_rows]
-
-
-def _roi_table(results: Path, roi: str, keep: list[str], into: Path) -> None:
-    """One ROI's rows (its first plane) as a results folder of one part."""
+    Returns the columns left out because they hold no value in any of its rows (``fdi``
+    without an off reference, ``fdi_x_dark`` of a steady light).
+    """
     import pyarrow.compute as pc
     import pyarrow.dataset as ds
     import pyarrow.parquet as pq
@@ -85,8 +81,22 @@ def _roi_table(results: Path, roi: str, keep: list[str], into: Path) -> None:
     planes = [p for p in table.column("plane").unique().to_pylist() if p is not None]
     if planes:
         table = table.filter(pc.field("plane") == planes[0])
+    empty = [c for c in keep if table.column(c).null_count == table.num_rows]
     (into / "results").mkdir(parents=True)
-    pq.write_table(table.select(keep), into / "results" / "part-000000.parquet")
+    kept = [c for c in keep if c not in empty]
+    pq.write_table(table.select(kept), into / "results" / "part-000000.parquet")
+    return empty
+
+
+def _empty_line(empty: list[str]) -> list[str]:
+    """The line about an ROI's columns without any value."""
+    if not empty:
+        return []
+    why = {"fdi": "fdi: measure has no off reference for this ROI",
+           "fdi_x_dark": "fdi_x_dark: a steady light has no off level"}  # fmt: skip
+    said = "; ".join(why[c] for c in empty if c in why)
+    why_text = f" ({said})" if said else ""
+    return [f"No value in any row (no table, no figure): {', '.join(empty)}{why_text}.\n"]
 
 
 def write_campaign_report(
@@ -111,8 +121,6 @@ def write_campaign_report(
     rois = list(dict.fromkeys(ds.dataset(results).to_table(columns=["roi"])["roi"].to_pylist()))
     shown = rois[:MAX_ROIS]
     keep = [c for c in names if c not in _NOT_DRAWN and not c.startswith("truth_")]
-    empty = _all_null(results, keep)
-    keep = [c for c in keep if c not in empty]
     directions = _directions(sweep, keep)
     view = _View(sweep.space, sweep.n, _Declared(sweep.name, sweep.plan.campaign.axes,
                                                  list(sweep.plan.campaign.metrics or []),
@@ -123,9 +131,10 @@ def write_campaign_report(
     sections: list[str] = []
     with tempfile.TemporaryDirectory(prefix="flickervideo-sweep-report-") as tmp:
         contents: list[Contents] = []
+        empties = []
         for roi in shown:
             into = Path(tmp) / str(len(contents))
-            _roi_table(results, roi, keep, into)
+            empties.append(_roi_table(results, roi, keep, into))
             got = report_contents(
                 view,  # type: ignore[arg-type]  # what the report reads of a sweep plan
                 into,
@@ -138,23 +147,17 @@ def write_campaign_report(
             phase("drawing the report", sum(len(c.figures) for c in contents), "figure")
         if progress is not None:
             progress(0)
-        for roi, c in zip(shown, contents, strict=True):
+        for roi, c, empty in zip(shown, contents, empties, strict=True):
             for name, draw in c.figures:
                 draw().savefig(figures / name, dpi=100)
                 written.append(f"figures/{name}")
                 if progress is not None:
                     progress(1)
-            sections += [f"## ROI {roi}\n", *_metrics_table(c).__iter__()]
+            sections += [f"## ROI {roi}\n", *_metrics_table(c), *_empty_line(empty)]
             for items in c.tests:
                 sections += _test_section(view, items)  # type: ignore[arg-type]
     if timing is not None:
         timing.finish()
-    if empty:
-        sections.append(
-            f"No value in any row (no table, no figure): {', '.join(empty)}"
-            + (" (the scene's measure gives no off reference; fdi_x_dark is FDI against the "
-               "light's own off level)" if "fdi" in empty else "") + ".\n"
-        )  # fmt: skip
     text = _summary(sweep, rois, shown, sections, written, timing)
     (folder / "summary.md").write_text(text, encoding="utf-8")
     return [*written, "summary.md"]
