@@ -34,7 +34,7 @@ SCENE = {
     "seed": 3,
     "camera": {"width": 32, "height": 24, "fps": 30, "frames": 24, "exposure_ms": 5,
                "line_time_us": 40},
-    "sensor": {"model": "paper", "full_well_au": 3.0},
+    "sensor": {"model": "paper", "sensitivity": 1.5},
     "lights": [
         {"name": "led", "rect": [0, 0, 16, 24], "source": {"kind": "pwm", "frequency_hz": 90,
          "duty_cycle": 0.5, "edge": "rc", "hlc": 0.001, "offset": 0.25, "contrast": 0.5}},
@@ -168,3 +168,64 @@ def test_the_cli_writes_rows_per_roi_and_a_report(tmp_path):
     summary = (tmp_path / "o" / "summary.md").read_text()
     assert "## ROI led" in summary and "## ROI dc" in summary and "fast path" in summary
     assert any(p.name.startswith("led__map_fmi") for p in (tmp_path / "o" / "figures").iterdir())
+
+
+HDR_SCENE = {
+    "name": "hdr_lamp",
+    "camera": {"width": 16, "height": 12, "fps": 30, "frames": 20, "line_time_us": 0},
+    "sensor": {"model": "paper", "sensitivity": 1.0, "full_well_au": 4.0},
+    "hdr": {"timing": "sequential", "exposures": [{"exposure_ms": 11}, {"exposure_ms": 0.6875}],
+            "merge": {"start": 0.8, "end": 0.95}},
+    "lights": [{"name": "lamp", "rect": [0, 0, 16, 12], "source": {
+        "kind": "pwm", "frequency_hz": 197, "duty_cycle": 0.2, "edge": "rc", "hlc": 0.002,
+        "offset": 0.0, "contrast": 5.0}}],
+    "rois": [{"name": "lamp", "x": 4, "y": 3, "width": 8, "height": 6, "light": "lamp"}],
+}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "axes",
+    [
+        {"hdr.exposures[1].exposure_ms": [0.1, 0.6875, 3.0],
+         "lights[name=lamp].source.frequency_hz": [90, 197]},
+        {"lights[name=lamp].source.edge": ["rc", "linear"],
+         "lights[name=lamp].source.duty_cycle": [0.2, 0.6]},
+    ],
+    ids=["hdr-exposures", "categorical-edge"],
+)  # fmt: skip
+def test_fast_path_equals_render_and_measure_with_hdr_and_names(axes):
+    """The HDR merge and a name-valued axis: the engine's merge and its groups."""
+    sw = _sweep({"scene": HDR_SCENE, "axes": axes, "metrics": ["fmi", "mmp"]})
+    assert sw.fast is not None, sw.path_note
+    fast = chunk_rows(sw, 0, sw.n)
+    slow = [r for i in range(sw.n) for r in config_rows(sw, i)]
+    for a, b in zip(fast, slow, strict=True):
+        assert a.keys() == b.keys()
+        for k in a:
+            exact = k.startswith("truth_") or k in ("config_id", "roi")
+            assert _close(a[k], b[k], 1e-12 if exact else 1e-6), (k, a[k], b[k])
+    assert len({round(r["truth_mean_au"], 9) for r in fast}) >= 3
+
+
+def test_a_rolling_shutter_over_a_clipping_pixel_takes_the_per_configuration_path():
+    """The render applies the pixel to each row, the engine to the mean of the rows."""
+    data = {"scene": copy.deepcopy(HDR_SCENE), "axes": {"hdr.exposures[1].exposure_ms": [0.1]}}
+    data["scene"]["camera"]["line_time_us"] = 30
+    sw = _sweep(data)
+    assert sw.fast is None and "rolling shutter" in sw.path_note
+    data["scene"]["rois"][0]["height"] = 1  # one row: one window, the engine's series
+    assert _sweep(data).fast is not None
+
+
+def test_a_sampled_campaign_sweeps_and_reports(tmp_path):
+    data = copy.deepcopy(CAMPAIGN)
+    del data["axes"]
+    data["sample"] = {"method": "sobol", "n": 32, "seed": 1, "ranges": {
+        "lights[name=led].source.frequency_hz": {"min": 50, "max": 500, "scale": "log"},
+        "camera.exposure_ms": [2, 12]}}  # fmt: skip
+    out = tmp_path / "s"
+    run_sweep(_sweep(data), out, workers=1)
+    table = pq.read_table(out / "results")
+    assert table.num_rows == 64
+    f = np.array(table.column("lights[name=led].source.frequency_hz").to_pylist())
+    assert f.min() >= 50 and f.max() <= 500

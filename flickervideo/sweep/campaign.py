@@ -195,6 +195,11 @@ def _fdi_x_dark(series: np.ndarray, truth: dict[str, Any], scene: Any) -> Any:
     return v if math.isfinite(v) else None
 
 
+def _cannot_clip(scene: Any) -> bool:
+    """A paper pixel without a finite full well: its signal never saturates."""
+    return scene.paper is not None and all(math.isinf(w) for w in scene.paper.full_wells_au)
+
+
 def config_rows(sweep: CampaignSweep, config_id: int) -> list[dict[str, Any]]:
     """The rows of one configuration by the per-configuration path (render, then measure)."""
     plan = sweep.plan
@@ -208,6 +213,8 @@ def config_rows(sweep: CampaignSweep, config_id: int) -> list[dict[str, Any]]:
         row.update(values)
         row.update(x_mean=ent["mean"], x_min=ent["min"], x_max=ent["max"])
         row.update((k, ent.get(k)) for k in ROW_FORM[3:])
+        if row["saturated"] is None and _cannot_clip(scene):  # measure cannot tell: the model can
+            row["saturated"] = False
         for k, v in ent.items():  # the plug-ins' outputs; a mapping flattened (key.sub)
             if k not in _ENTRY_OWN:
                 row.update({f"{k}.{s}": w for s, w in v.items()} if isinstance(v, dict) else {k: v})

@@ -13,7 +13,9 @@ then put in the campaign's row form.
 The conditions (each refusal names the first that fails, recorded in ``sweep.json``): a paper
 sensor without noise (or the au model without HDR); no blur; a background of level 0; every
 light a rectangle of the keys ``name``, ``rect``, ``source``, ``roi``; every ROI names a light
-whose rectangle holds it and meets no other light; the measurement from frame 0 without
+whose rectangle holds it and meets no other light; a linear pixel (no finite full well, one
+exposure) unless every ROI's rows see one window (a global shutter, or one row: the engine
+applies the pixel to the mean of the rows' integrals); the measurement from frame 0 without
 reference ROIs or stretches; every swept key a parameter of a light's source, of the camera's
 timing, of the paper pixel or of the HDR exposures (nothing that changes the scene's
 structure).
@@ -119,6 +121,19 @@ def _exposure(e: dict[str, Any]) -> dict[str, Any]:
             "full_well": e.get("full_well_au")}  # fmt: skip
 
 
+def _rows_differ(scene: Scene, line_time_swept: bool) -> bool:
+    """Whether an ROI's rows see different windows (a rolling shutter over several rows)."""
+    rolling = line_time_swept or scene.camera.line_time_us != 0
+    return rolling and any(r.height > 1 for r in scene.rois)
+
+
+def _linear(scene: Scene) -> bool:
+    """Whether the pixel is linear in the light: one exposure, no finite full well."""
+    if scene.paper is None:
+        return scene.hdr is None
+    return len(scene.paper.full_wells_au) == 1 and math.isinf(scene.paper.full_wells_au[0])
+
+
 def _sweep_data(scene: Scene, light: int, rows: tuple[int, int]) -> dict[str, Any]:
     """The engine's sweep file (old form) of one ROI of the scene, as plain data."""
     r = scene.resolved
@@ -160,6 +175,12 @@ def fast_path(plan: CampaignPlan, metrics: tuple[Any, ...]) -> FastPath | str:
     why = _refused(scene)
     if why is not None:
         return why
+    swept = {format_key(k) for k in plan.keys}
+    if _rows_differ(scene, "camera.line_time_us" in swept) and not _linear(scene):
+        return (
+            "a rolling shutter over a clipping or merging pixel (the engine applies the pixel "
+            "to the mean of the ROI's rows, the render to each row)"
+        )
     names = [lp["name"] for lp in scene.resolved["lights"]]
     plans, paths = [], []
     for roi in scene.rois:
