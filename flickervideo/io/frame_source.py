@@ -101,6 +101,15 @@ class FrameSource(abc.ABC):
             For ``k`` outside [0, n_frames).
         """
 
+    def render_run(self) -> dict[str, Any] | None:
+        """The ``run.json`` record of the render these frames are, when it is not a file.
+
+        None here: a render folder's record is its ``run.json``, read by ``measure``. Frames
+        made in memory (:mod:`flickervideo.sweep.scene_series`) carry their record instead,
+        asked for after the frames have been read.
+        """
+        return None
+
     def iter_channels(
         self, extra: tuple[str, ...] = ()
     ) -> Iterator[tuple[FloatFrame, dict[str, FloatFrame]]]:

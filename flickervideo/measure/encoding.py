@@ -345,6 +345,10 @@ class MeasuredSource(FrameSource):
         for f, more in self.inner.iter_channels(extra):
             yield self._decode(f), more
 
+    def render_run(self) -> dict[str, Any] | None:
+        """The record the input carries in memory, if any (:meth:`FrameSource.render_run`)."""
+        return self.inner.render_run()
+
     def _decode(self, frame: FloatFrame) -> FloatFrame:
         if self._table is None:
             return frame

@@ -121,7 +121,13 @@ def _frames(v: Any) -> tuple[int, int] | None:
 
 
 def _render_truth(src: FrameSource) -> dict[str, Any] | None:
-    """The ``run.json`` of the render the input is (a render folder) or lies in (its video)."""
+    """The ``run.json`` of the render the input is (a render folder) or lies in (its video).
+
+    Frames made in memory carry their record (:meth:`~flickervideo.io.frame_source.FrameSource.render_run`).
+    """
+    carried = src.render_run()
+    if carried is not None:
+        return carried
     path = Path(src.path)
     record = path / "run.json" if src.kind == "render" else path.parent / "run.json"
     if src.kind not in ("render", "video") or not record.is_file():

@@ -36,7 +36,7 @@ from ..optics import channel_weights
 from ..scene.model import Scene
 from ..scene.spec import MergeSpec
 from ..sensor.cfa import CFA
-from ..sensor.noise import FixedPatterns, fixed_patterns, fixed_rng, frame_rng
+from ..sensor.noise import FixedPatterns, fixed_patterns, fixed_rng, frame_rng, window_rng
 from ..sensor.pixel import expose, linear_dn, linear_saturation, saturation_code, saturation_dn
 from .compose import compose
 
@@ -59,6 +59,18 @@ class Imaging(abc.ABC):
     scene: Scene
     unit: str
     signal_unit: str
+    #: The window this imaging makes (:mod:`~flickervideo.render.window`), None: whole frames.
+    window: int | None = None
+
+    def noise_rng(self, seed: int, k: int, e: int) -> np.random.Generator:
+        """The generator of frame ``k``'s temporal noise in exposure ``e``.
+
+        The whole frame's (:func:`~flickervideo.sensor.noise.frame_rng`), or, for a window of
+        a windowed render, the window's own (:func:`~flickervideo.sensor.noise.window_rng`).
+        """
+        if self.window is None:
+            return frame_rng(seed, k, e)
+        return window_rng(seed, k, e, self.window)
 
     @abc.abstractmethod
     def planes(self, plan: RenderPlan, k: int, h: Sequence[npt.NDArray[np.float64]]) -> Planes:
@@ -248,7 +260,7 @@ class PhysicalImaging(Imaging):
                 exposure_s=cam.exposures_ms[e] / 1000.0,
                 params=params,
                 fixed=self.fixed[e],
-                rng=frame_rng(self.sensor.seed, k, e),
+                rng=self.noise_rng(self.sensor.seed, k, e),
             )
             out[f"raw.e{e}"] = dn
             linear.append(linear_dn(dn, params))

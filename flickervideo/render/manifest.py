@@ -140,7 +140,7 @@ class ManifestWriter(Writer):
         outputs: dict[str, Any] = {"formats": list(self.formats)}
         for fmt, cls in WRITERS.items():
             outputs |= cls.record_entries(self._write_plan, written=fmt in self.formats)
-        rois, fit = self._truth_entries()
+        rois, fit = self.truth_entries()
         return {
             "kind": "flickervideo render",
             "scene": scene.resolved,
@@ -183,7 +183,7 @@ class ManifestWriter(Writer):
             "... + exposure_e]",
         }
 
-    def _truth_entries(self) -> tuple[list[dict[str, Any]], list[str]]:
+    def truth_entries(self) -> tuple[list[dict[str, Any]], list[str]]:
         """Each ROI's ground truth, and the notes on its references (:func:`fit_notes`)."""
         scene = self.plan.scene
         start = scene.measure.start_frame

@@ -24,7 +24,6 @@ import numpy.typing as npt
 from ..isp import to_display
 from ..isp.merge import paper_merge
 from ..scene.model import PaperSensor, Scene
-from ..sensor.noise import frame_rng
 from ..sensor.simple import clip_full_well, paper_exposure, scale
 from .compose import compose
 from .imaging import Imaging, Planes
@@ -117,7 +116,7 @@ class PaperImaging(Imaging):
         per = []
         for e in range(self.exposures):
             x = compose(plan, h[e]).astype(np.float64)
-            rng = None if p.noise is None else frame_rng(p.seed, k, e)
+            rng = None if p.noise is None else self.noise_rng(p.seed, k, e)
             per.append(paper_exposure(x, sensitivity=p.gains[e], full_well=p.full_wells_au[e],
                                       noise=p.noise, rng=rng))  # fmt: skip
         out: Planes = {}

@@ -41,6 +41,7 @@ __all__ = [
     "fixed_rng",
     "frame_rng",
     "shot_noise",
+    "window_rng",
 ]
 
 #: Mean (electrons) from which shot noise uses the normal approximation instead of Poisson.
@@ -52,6 +53,8 @@ _SHOT_BLOCK = 1 << 17
 #: Root spawn keys of ``SeedSequence(seed)`` used by the sensor (children 0 and 1 of the root).
 _FRAME_KEY = 0
 _FIXED_KEY = 1
+#: Root spawn key of the temporal noise of a windowed render (:func:`window_rng`).
+_WINDOW_KEY = 2
 
 RngLike = np.random.Generator | np.random.SeedSequence | int | None
 
@@ -184,6 +187,31 @@ def frame_rng(seed: int, frame: int, exposure: int = 0) -> np.random.Generator:
         Frame index k >= 0 and exposure index e >= 0.
     """
     key = (_FRAME_KEY, _check_index("frame", frame), _check_index("exposure", exposure))
+    return np.random.default_rng(np.random.SeedSequence(_check_index("seed", seed), spawn_key=key))
+
+
+def window_rng(seed: int, frame: int, exposure: int, window: int) -> np.random.Generator:
+    """The generator of the temporal noise of one window of one frame and exposure.
+
+    ``default_rng(SeedSequence(seed, spawn_key=(2, frame, exposure, window)))``: a windowed
+    render (:mod:`~flickervideo.render.window`) draws each window's noise from its own stream,
+    so its draws differ from the whole frame's (:func:`frame_rng`) but have the same
+    distribution, pixel by pixel; child 2 of the root keeps them apart from the frame and
+    fixed-pattern streams.
+
+    Parameters
+    ----------
+    seed : int
+        The run's (sensor's) seed, >= 0.
+    frame, exposure, window : int
+        Frame index k, exposure index e and window index w, each >= 0.
+    """
+    key = (
+        _WINDOW_KEY,
+        _check_index("frame", frame),
+        _check_index("exposure", exposure),
+        _check_index("window", window),
+    )
     return np.random.default_rng(np.random.SeedSequence(_check_index("seed", seed), spawn_key=key))
 
 

@@ -1,0 +1,283 @@
+"""A scene's ROIs measured as ``render`` + ``measure`` of it would, without files or whole frames.
+
+Exports :class:`SceneSeries`, :class:`SceneFrames` and :func:`measure_scene`. A sweep over
+scenes must not have a camera model of its own: for each configuration (a
+:class:`~flickervideo.scene.Scene`) :func:`measure_scene` gives, per ROI (per CFA plane on a raw
+channel), the series and the metrics-table entries that ``flickervideo measure`` of the render's
+folder writes to ``metrics.json``, and the exact ground truth that ``run.json`` holds. It runs
+the render's own frame code and ``measure``'s own core:
+
+- the frames: the whole render's (:func:`~flickervideo.render.iter_frames`, the plain path, the
+  definition) or the windowed render's (:mod:`~flickervideo.render.window`: only the pixels the
+  ROIs need, each window imaged as the frame is), handed to
+  :func:`~flickervideo.measure.measure` by :class:`SceneFrames`, a
+  :class:`~flickervideo.io.frame_source.FrameSource` whose header attributes, channels and
+  frame rate are those the render's EXR frames carry;
+- the measurement defaults of the render's ``rois.json`` (the scene's ``measure`` section), and
+  the notes ``measure`` repeats from it (``render: ...``);
+- the ground truth of :class:`~flickervideo.render.manifest.ManifestWriter` (the exact series
+  from the row integrals), which ``measure`` also reads for the references (each ROI's
+  ``light_steady``, ``x_ref_off_not_dark``, ``x_ref_on_kind``), as it reads ``run.json``.
+
+Without noise the windowed path gives the plain path's numbers exactly, and both give those of
+the files (float32 EXR planes, float64 header attributes) exactly; with noise the windowed path's
+draws differ from the render's but have the same distribution (:mod:`~flickervideo.render.window`
+says which correlations differ). ``tests/test_scene_series.py`` checks both on every shipped
+scene.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, replace
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ..io.frame_source import FloatFrame, FrameSource, pick_channel
+from ..io.rois import ROI_DEFAULT_KEYS
+from ..isp import KIND_CHANNELS
+from ..measure import MeasureOptions, MeasureResult, measure
+from ..metrics import get_metric
+from ..render import PaperImaging, PhysicalImaging, RenderPlan, RoiTruth, iter_frames, plan_render
+from ..render.manifest import ManifestWriter
+from ..render.window import Window, WindowedPlan, window_frames
+from ..scene import Scene, with_frames
+
+__all__ = ["SceneFrames", "SceneSeries", "measure_scene"]
+
+#: One frame: its index, a function giving a plane of the whole frame, its exact ROI means.
+Frame = tuple[int, Callable[[str], FloatFrame], npt.NDArray[np.float64] | None]
+
+
+@dataclass(frozen=True)
+class SceneSeries:
+    """What ``render`` + ``measure`` of a scene give, per ROI.
+
+    ``measurement`` is ``measure``'s result (``rois``: the entries of ``metrics.json``'s
+    ``rois``; ``series``: the (F, n) means; ``notes``; ``source``; ``options``), ``truth`` the
+    entries of ``run.json``'s ``ground_truth.rois``, ``truth_series`` the exact ROI series
+    (F, n_roi, C) that ``groundtruth.csv`` holds, ``truth_notes`` ``run.json``'s ``notes``, and
+    ``windows`` the windows made (None: whole frames).
+    """
+
+    measurement: MeasureResult
+    truth: list[dict[str, Any]]
+    truth_series: npt.NDArray[np.float64]
+    truth_notes: list[str]
+    windows: tuple[Window, ...] | None
+
+    @property
+    def rois(self) -> list[dict[str, Any]]:
+        """The metrics-table entries, one per measured series (``metrics.json``'s ``rois``)."""
+        return self.measurement.rois
+
+    @property
+    def notes(self) -> list[str]:
+        """The measurement's notes, as ``metrics.json`` has them."""
+        return self.measurement.notes
+
+
+def _plane_names(plan: RenderPlan) -> tuple[str, ...]:
+    """The channels of the render's EXR frames, without making one."""
+    imaging, n_exp = plan.imaging, len(plan.scene.camera.exposures_ms)
+    if isinstance(imaging, PhysicalImaging):
+        kinds = tuple(KIND_CHANNELS[k] for k in imaging.cfa.kinds)
+        return (*(f"raw.e{e}" for e in range(n_exp)), "hdr", *kinds, "Y")
+    if isinstance(imaging, PaperImaging) and imaging.exposures > 1:
+        return (*(f"au.e{e}" for e in range(imaging.exposures)), "Y")
+    return ("Y",)
+
+
+class SceneFrames(FrameSource):
+    """A scene's frames made in memory, as ``measure`` reads a render folder.
+
+    Parameters
+    ----------
+    plan : RenderPlan
+    truth : RoiTruth
+    frames : callable
+        Returns an iterator of (k, plane of name, exact ROI means (n_roi, C)) per frame, in
+        order (the plain or the windowed path).
+    channel : str, optional
+        The channel measured (default ``Y``, as for a render folder).
+    metrics : sequence of str
+        Extra metrics of the ground truth (``render --metric``).
+
+    ``render_run`` is the part of ``run.json`` that ``measure`` reads (the scene, the ground
+    truth), once the frames have been read. :meth:`iter_channels` reuses its arrays between
+    frames (``measure`` keeps only the means); :meth:`__iter__` yields copies.
+    """
+
+    def __init__(
+        self,
+        plan: RenderPlan,
+        truth: RoiTruth,
+        frames: Callable[[], Iterator[Frame]],
+        *,
+        channel: str | None = None,
+        metrics: Sequence[str] = (),
+    ) -> None:
+        scene, imaging = plan.scene, plan.imaging
+        self.plan = plan
+        self.kind = "render"
+        self.path = Path(f"<scene {scene.name}>")
+        self.names = None
+        self.saturation_level = None
+        self.height, self.width = plan.shape
+        self.channels = _plane_names(plan)
+        self.channel = pick_channel(channel, self.channels, "Y", str(self.path))
+        # the first frame's header, as the EXR reader gives it (doubles read back unchanged)
+        self.attributes = {**imaging.exr_attributes(), **imaging.frame_attributes(0)}
+        fps = self.attributes.get("framesPerSecond")
+        self.fps = float(fps) if isinstance(fps, (Fraction, int, float)) and fps > 0 else None
+        self._frames = frames
+        extra = [get_metric(m) for m in metrics]
+        self.manifest = ManifestWriter(plan, truth, ("exr",), metrics=extra)
+        self._run: dict[str, Any] | None = None
+
+    @property
+    def n_frames(self) -> int:
+        """Number of frames (the scene's camera.frames)."""
+        return self.plan.scene.camera.frames
+
+    def iter_channels(
+        self, extra: tuple[str, ...] = ()
+    ) -> Iterator[tuple[FloatFrame, dict[str, FloatFrame]]]:
+        """Yield each frame's channel with its ``extra`` channels; the truth is kept."""
+        for k, get, means in self._frames():
+            if means is not None:
+                self.manifest.series[k] = means
+            yield get(self.channel), {c: get(c) for c in extra}
+        self._run = None
+
+    def __iter__(self) -> Iterator[FloatFrame]:
+        """Yield the frames in order, each a new (R, C) float64 array."""
+        for frame, _ in self.iter_channels():
+            yield frame.copy()
+
+    def frame(self, k: int) -> FloatFrame:
+        """Frame ``k``, made by running the frames up to it."""
+        k = self._check_index(k, self.n_frames)
+        for j, frame in enumerate(self):
+            if j == k:
+                return frame
+        raise AssertionError(k)  # pragma: no cover - _check_index bounds k
+
+    def ground_truth(self) -> tuple[list[dict[str, Any]], list[str]]:
+        """``run.json``'s ``ground_truth.rois`` and ``notes``, from the frames read so far."""
+        rois, fit = self.manifest.truth_entries()
+        return rois, [*self.manifest.notes, *fit]
+
+    def render_run(self) -> dict[str, Any]:
+        """The part of ``run.json`` that ``measure`` reads: the kind, scene and ground truth."""
+        if self._run is None:
+            rois, _ = self.ground_truth()
+            self._run = {
+                "kind": "flickervideo render",
+                "scene": self.plan.scene.resolved,
+                "ground_truth": {"start_frame": self.plan.scene.measure.start_frame,
+                                 "rois": rois},
+            }  # fmt: skip
+        return self._run
+
+
+def _plain(plan: RenderPlan, truth: RoiTruth) -> Callable[[], Iterator[Frame]]:
+    """The whole render's frames (the definition)."""
+
+    def frames() -> Iterator[Frame]:
+        for fp in iter_frames(plan, truth=truth):
+            ch = fp.channels
+            yield fp.k, lambda name, ch=ch: ch[name].astype(np.float64), fp.truth  # type: ignore[misc]
+
+    return frames
+
+
+def _windowed(wplan: WindowedPlan, truth: RoiTruth) -> Callable[[], Iterator[Frame]]:
+    """The windowed render's frames, pasted into whole-frame buffers (0 outside the windows)."""
+    shape = wplan.plan.shape
+
+    def frames() -> Iterator[Frame]:
+        buffers: dict[str, FloatFrame] = {}
+
+        def get(name: str, planes: tuple[dict[str, Any], ...]) -> FloatFrame:
+            buf = buffers.get(name)
+            if buf is None:
+                buf = buffers[name] = np.zeros(shape)
+            for win, p in zip(wplan.windows, planes, strict=True):
+                buf[win.slices] = p[name]
+            return buf
+
+        for wf in window_frames(wplan, truth=truth):
+            yield wf.k, lambda name, p=wf.planes: get(name, p), wf.truth  # type: ignore[misc]
+
+    return frames
+
+
+def default_options(scene: Scene) -> MeasureOptions:
+    """The options ``measure`` takes for the render's folder: its ``rois.json`` defaults."""
+    dump = scene.measure.model_dump()
+    found = {k: dump[k] for k in ROI_DEFAULT_KEYS if dump.get(k) is not None}
+    for k in ("reference_off_frames", "reference_on_frames"):
+        if k in found:
+            found[k] = tuple(found[k])
+    return MeasureOptions(**found)
+
+
+def measure_scene(
+    scene: Scene,
+    *,
+    metrics: Sequence[str] | None = None,
+    frames: int | None = None,
+    options: MeasureOptions | None = None,
+    channel: str | None = None,
+    windowed: bool = True,
+) -> SceneSeries:
+    """What ``measure`` of the render of ``scene`` gives, per ROI, and the render's truth.
+
+    Parameters
+    ----------
+    scene : Scene
+        The configuration.
+    metrics : sequence of str, optional
+        Metrics of the registry (or ``MODULE:FUNCTION``) beside FMI, FDI and MMP, in both the
+        measurement (``measure --metric``) and the truth (``render --metric``).
+    frames : int, optional
+        Render this many frames instead of the scene's (``render --frames``,
+        :func:`~flickervideo.scene.with_frames`).
+    options : MeasureOptions, optional
+        How to measure; default the render folder's (the scene's ``measure`` section).
+    channel : str, optional
+        The EXR channel measured (default ``Y``; a raw channel, ``raw.e0``, measures per CFA
+        plane, as ``measure --channel raw.e0`` does).
+    windowed : bool
+        Make only the windows the ROIs need (:mod:`~flickervideo.render.window`); False makes
+        whole frames (the definition; the same numbers without noise).
+
+    Returns
+    -------
+    SceneSeries
+    """
+    if frames is not None:
+        scene = with_frames(scene, frames)
+    plan = plan_render(scene)
+    truth = RoiTruth.of(plan)
+    wplan = WindowedPlan.of(plan) if windowed else None
+    made = _plain(plan, truth) if wplan is None else _windowed(wplan, truth)
+    src = SceneFrames(plan, truth, made, channel=channel, metrics=metrics or ())
+    opts = default_options(scene) if options is None else options
+    result = measure(src, scene.rois, opts, metrics=metrics or ())
+    said = src.manifest.notes  # what rois.json says, which measure's command repeats first
+    if said:
+        result = replace(result, notes=[f"render: {n}" for n in said] + result.notes)
+    rois, notes = src.ground_truth()
+    return SceneSeries(
+        result,
+        rois,
+        src.manifest.series.copy(),
+        notes,
+        None if wplan is None else wplan.windows,
+    )

@@ -1,0 +1,228 @@
+"""measure_scene: a scene's ROIs measured as render + measure of it would, with or without windows.
+
+Where the expected values come from:
+
+- the plain path's numbers are, by definition, those of ``flickervideo render`` (EXR) and
+  ``flickervideo measure`` of its folder: ``metrics.json``'s ``rois`` and ``notes``,
+  ``timeseries.csv``, ``run.json``'s ``ground_truth.rois`` and ``notes``, ``groundtruth.csv``,
+  read here from the files the commands write (series and metrics to 1e-6 relative, the exact
+  truth to 1e-12, as the brief of ``measure_scene`` asks; in fact they are equal);
+- the windowed path (``flickervideo/render/window.py``: only the pixels the ROIs need) gives the
+  plain path's numbers bit for bit without noise: the same float32 operations pixel by pixel;
+- with noise the windows draw their own noise (keyed by seed, frame, exposure and window), so
+  their per-frame ROI means must agree with the render's in distribution: a two-sample
+  Kolmogorov-Smirnov test (``scipy.stats.ks_2samp``) on 240 frames of a steady lamp keeps the
+  null (p > 0.01), and the same test rejects it (p < 1e-3) when the lamp is 2 % brighter, so a
+  pass is not for want of power.
+
+The scenes: every shipped scene (au, paper, RGGB, RCCB, three-exposure DOL HDR, split pixel)
+cut to three frames as ``tests/_render_digest.py``'s ``short_scene`` cuts them, with the sensor's
+noise off; and variants for what no shipped scene has: lens blur (au and RGGB), a companding
+ADC, and a 16 x 16 LED ROI at an odd offset through RGGB, three DOL exposures and a 12-bit
+companding ADC (the benchmark's scene); per CFA plane on the raw and merged mosaics.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from _cli import run_cli
+from _render_digest import FRAMES, SCENES, START_MS
+from scipy import stats
+
+from flickervideo.render import render
+from flickervideo.scene import scene_from_dict
+from flickervideo.sweep.scene_series import measure_scene
+
+SHIPPED = sorted(p.stem for p in SCENES.glob("*.yaml"))
+KNEES = [[0, 0], [2048, 2048], [4095, 3000]]
+
+
+def _short(name: str) -> dict[str, Any]:
+    """The shipped scene's data cut as ``short_scene`` cuts it (frames, start, stretches)."""
+    data = yaml.safe_load((SCENES / f"{name}.yaml").read_text(encoding="utf-8"))
+    data["camera"]["frames"] = FRAMES
+    data["camera"]["start_ms"] = START_MS.get(name, data["camera"].get("start_ms", 0.0))
+    m = data.get("measure") or {}
+    for key in ("start_frame", "reference_off_frames", "reference_on_frames"):
+        m.pop(key, None)
+    data.setdefault("output", {})["formats"] = ["exr"]
+    return data
+
+
+def _quiet(data: dict[str, Any]) -> dict[str, Any]:
+    """The scene with its sensor's noise off (the paper pixel's noise section removed)."""
+    sensor = data.get("sensor")
+    if sensor is not None and sensor.get("model") == "paper":
+        sensor.pop("noise", None)
+    elif sensor is not None:
+        sensor["noise"] = False
+    return data
+
+
+def led16(*, noise: bool = False, frames: int = 3, luminance: float = 2000.0) -> dict[str, Any]:
+    """A 16 x 16 LED ROI (odd offset) through RGGB, three DOL exposures, 12-bit companding ADC."""
+    return {
+        "name": "led16",
+        "seed": 3,
+        "camera": {"width": 96, "height": 64, "fps": 30, "frames": frames,
+                   "line_time_us": 20.0},
+        "sensor": {"cfa": "RGGB", "full_well_e": 10000, "read_noise_e": 2.0, "prnu": 0.01,
+                   "dsnu_e": 1.0, "row_noise_e": 0.5, "noise": noise,
+                   "adc": {"bits": 12, "gain_e_per_dn": 2.5, "black_level_dn": 64,
+                           "companding": KNEES}},
+        "hdr": {"timing": "sequential", "exposures": [
+            {"exposure_ms": 8.0}, {"exposure_ms": 1.0}, {"exposure_ms": 0.125}]},
+        "background": {"level": 1.0, "luminance_cd_m2": 20.0},
+        "lights": [{"name": "led", "rect": [37, 21, 20, 20], "luminance_cd_m2": luminance,
+                    "source": {"kind": "pwm", "frequency_hz": 90.0, "duty_cycle": 0.3}}],
+        "rois": [{"name": "led", "x": 39, "y": 23, "width": 16, "height": 16},
+                 {"name": "road", "x": 4, "y": 4, "width": 16, "height": 16}],
+        "measure": {"reference_off_roi": "road"},
+        "output": {"formats": ["exr"]},
+    }  # fmt: skip
+
+
+def _variant(key: str) -> tuple[dict[str, Any], str | None]:
+    """The scene data of a case and the channel measured (None: the default, Y)."""
+    if key == "led16":
+        return led16(), None
+    if key == "led16/raw.e1":
+        return led16(), "raw.e1"
+    name, _, what = key.partition("+")
+    data = _quiet(_short(name))
+    if what == "blur":
+        data.setdefault("optics", {})["blur_sigma_px"] = 1.5
+    elif what == "companding":
+        data["sensor"]["adc"]["companding"] = KNEES
+    elif what:
+        return data, what  # a channel
+    return data, None
+
+
+CASES = [
+    *SHIPPED,
+    "traffic_light+blur",
+    "traffic_light_rggb+blur",
+    "headlamp_hdr+companding",
+    "traffic_light_rggb+raw.e0",
+    "headlamp_hdr+hdr",
+    "led16",
+    "led16/raw.e1",
+]
+
+
+@pytest.mark.parametrize("key", CASES)
+def test_windowed_equals_whole_frames(key):
+    data, channel = _variant(key)
+    scene = scene_from_dict(data, base=SCENES, name=data.get("name", key))
+    plain = measure_scene(scene, channel=channel, windowed=False)
+    win = measure_scene(scene, channel=channel)
+    assert win.windows is not None and plain.windows is None
+    assert np.array_equal(win.measurement.series.mean, plain.measurement.series.mean)
+    assert np.array_equal(win.measurement.series.maximum, plain.measurement.series.maximum)
+    assert win.rois == plain.rois
+    assert win.notes == plain.notes
+    assert win.truth == plain.truth and win.truth_notes == plain.truth_notes
+    assert np.array_equal(win.truth_series, plain.truth_series)
+    if channel is not None and channel.startswith(("raw.", "hdr")):
+        assert {r["plane"] for r in win.rois} >= {"R", "B"}  # per CFA plane, as measure does
+
+
+def test_windows_are_fewer_pixels_on_the_chart():
+    data = _quiet(_short("p2020_chart"))
+    scene = scene_from_dict(data, base=SCENES, name="p2020_chart")
+    win = measure_scene(scene)
+    assert win.windows is not None
+    area = sum((w.r1 - w.r0) * (w.c1 - w.c0) for w in win.windows)
+    # au has no halo and the chart's 43 ROIs do not overlap: the windows are the ROIs, 42
+    # patches of 78 x 78 and the 192 x 108 background, 13 % of the 1920 x 1080 frame
+    assert len(win.windows) == len(scene.rois) == 43
+    assert area == sum(r.width * r.height for r in scene.rois) == 42 * 78 * 78 + 192 * 108
+
+
+def _close(got: Any, want: Any, rel: float, where: str = "") -> None:
+    """``got`` equals ``want`` (parsed JSON), numbers to ``rel`` relative."""
+    if isinstance(want, dict):
+        assert isinstance(got, dict) and got.keys() == want.keys(), where
+        for k in want:
+            _close(got[k], want[k], rel, f"{where}.{k}")
+    elif isinstance(want, list | tuple):
+        assert isinstance(got, list | tuple) and len(got) == len(want), where
+        for i, (g, w) in enumerate(zip(got, want, strict=True)):
+            _close(g, w, rel, f"{where}[{i}]")
+    elif isinstance(want, float) and not isinstance(got, bool):
+        assert got == pytest.approx(want, rel=rel, abs=0), where
+    else:
+        assert got == want, where
+
+
+def _csv(path) -> np.ndarray:
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))[1:]
+    return np.array([[float(v) for v in r[1:]] for r in rows])
+
+
+def _render_and_measure(scene, folder, channel=None):
+    render(scene, folder / "render", formats=["exr"])
+    argv = ["measure", str(folder / "render"), "--output", str(folder / "m"), "--quiet"]
+    rc, _, err = run_cli(argv + ([] if channel is None else ["--channel", channel]))
+    assert rc == 0, err
+    metrics = json.loads((folder / "m" / "metrics.json").read_text())
+    run = json.loads((folder / "render" / "run.json").read_text())
+    return metrics, run
+
+
+@pytest.mark.parametrize("key", [*SHIPPED, "traffic_light_rggb+blur", "led16/raw.e1"])
+def test_equals_render_and_measure(key, tmp_path):
+    data, channel = _variant(key)
+    scene = scene_from_dict(data, base=SCENES, name=data.get("name", key))
+    got = measure_scene(scene, channel=channel)
+    metrics, run = _render_and_measure(scene, tmp_path, channel)
+    _close(got.rois, metrics["rois"], 1e-6, "rois")
+    assert got.notes == metrics["notes"]
+    series = _csv(tmp_path / "m" / "timeseries.csv")
+    np.testing.assert_allclose(got.measurement.series.mean, series, rtol=1e-6, atol=0)
+    _close(got.truth, run["ground_truth"]["rois"], 1e-12, "ground_truth")
+    assert got.truth_notes == run["notes"]
+    exact = _csv(tmp_path / "render" / "groundtruth.csv")
+    np.testing.assert_allclose(got.truth_series.reshape(exact.shape), exact, rtol=1e-12, atol=0)
+
+
+def _noisy(luminance: float = 2000.0, frames: int = 240):
+    return scene_from_dict(led16(noise=True, frames=frames, luminance=luminance), name="led16")
+
+
+def test_noise_plain_path_is_the_render(tmp_path):
+    scene = _noisy(frames=4)
+    got = measure_scene(scene, channel="raw.e1", windowed=False)
+    metrics, _ = _render_and_measure(scene, tmp_path, "raw.e1")
+    _close(got.rois, metrics["rois"], 1e-15, "rois")  # the same draws: equal
+
+
+def _means(scene, *, windowed):
+    # the long exposure saturates on the LED: the middle exposure's raw codes carry its noise
+    s = measure_scene(scene, channel="raw.e1", windowed=windowed)
+    return s.measurement.series.mean  # (F, n): led and road, per CFA plane
+
+
+def test_noise_agrees_in_distribution_and_the_test_has_power():
+    steady = {"source": {"kind": "constant", "level": 1.0}}
+    data = led16(noise=True, frames=240, luminance=150.0)
+    data["lights"][0].update(steady)
+    base = _means(scene_from_dict(data, name="led16"), windowed=False)
+    win = _means(scene_from_dict(data, name="led16"), windowed=True)
+    data["lights"][0]["luminance_cd_m2"] = 150.0 * 1.02
+    brighter = _means(scene_from_dict(data, name="led16"), windowed=True)
+    led = [0, 1, 2, 3]  # the LED's four planes (R, Gr, Gb, B)
+    for j in led:
+        assert stats.ks_2samp(base[:, j], win[:, j]).pvalue > 0.01
+        assert stats.ks_2samp(base[:, j], brighter[:, j]).pvalue < 1e-3
+    # the draws differ from the render's (their own streams), the distribution does not
+    assert not np.array_equal(base, win)
+    assert np.mean(win[:, led]) == pytest.approx(np.mean(base[:, led]), rel=0.01)
