@@ -11,9 +11,10 @@ Where the expected values come from:
   plain path's numbers bit for bit without noise: the same float32 operations pixel by pixel;
 - with noise the windows draw their own noise (keyed by seed, frame, exposure and window), so
   their per-frame ROI means must agree with the render's in distribution: a two-sample
-  Kolmogorov-Smirnov test (``scipy.stats.ks_2samp``) on 240 frames of a steady lamp keeps the
-  null (p > 0.01), and the same test rejects it (p < 1e-3) when the lamp is 2 % brighter, so a
-  pass is not for want of power.
+  Kolmogorov-Smirnov test (``scipy.stats.ks_2samp``) on 240 frames of a steady dim lamp keeps
+  the null (p > 0.01), and the same test rejects it (p < 1e-3) when the lamp is 2 % brighter (a
+  shift of about 0.6 of the means' spread: p was 1e-7 to 1e-22 on the four planes), so a pass
+  is not for want of power.
 
 The scenes: every shipped scene (au, paper, RGGB, RCCB, three-exposure DOL HDR, split pixel)
 cut to three frames as ``tests/_render_digest.py``'s ``short_scene`` cuts them, with the sensor's
@@ -206,18 +207,19 @@ def test_noise_plain_path_is_the_render(tmp_path):
 
 
 def _means(scene, *, windowed):
-    # the long exposure saturates on the LED: the middle exposure's raw codes carry its noise
-    s = measure_scene(scene, channel="raw.e1", windowed=windowed)
+    # a dim lamp (about 24 e- a pixel in the 8 ms exposure, 9-16 DN above black): a 2 % change
+    # shifts a plane's mean (64 pixels) by about 0.6 of its frame-to-frame spread
+    s = measure_scene(scene, channel="raw.e0", windowed=windowed)
     return s.measurement.series.mean  # (F, n): led and road, per CFA plane
 
 
 def test_noise_agrees_in_distribution_and_the_test_has_power():
     steady = {"source": {"kind": "constant", "level": 1.0}}
-    data = led16(noise=True, frames=240, luminance=150.0)
+    data = led16(noise=True, frames=240, luminance=1.5)
     data["lights"][0].update(steady)
     base = _means(scene_from_dict(data, name="led16"), windowed=False)
     win = _means(scene_from_dict(data, name="led16"), windowed=True)
-    data["lights"][0]["luminance_cd_m2"] = 150.0 * 1.02
+    data["lights"][0]["luminance_cd_m2"] = 1.5 * 1.02
     brighter = _means(scene_from_dict(data, name="led16"), windowed=True)
     led = [0, 1, 2, 3]  # the LED's four planes (R, Gr, Gb, B)
     for j in led:

@@ -44,7 +44,7 @@ def _tent(p: int) -> npt.NDArray[np.float32]:
     return np.outer(t, t).astype(np.float32)
 
 
-@functools.lru_cache(maxsize=4)
+@functools.lru_cache(maxsize=32)  # a windowed render images windows of many sizes
 def _demosaic_setup(
     cfa: CFA, height: int, width: int
 ) -> tuple[tuple[npt.NDArray[np.bool_], npt.NDArray[np.float32], npt.NDArray[np.float32]], ...]:

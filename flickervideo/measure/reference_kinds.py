@@ -123,7 +123,8 @@ def _frames(v: Any) -> tuple[int, int] | None:
 def _render_truth(src: FrameSource) -> dict[str, Any] | None:
     """The ``run.json`` of the render the input is (a render folder) or lies in (its video).
 
-    Frames made in memory carry their record (:meth:`~flickervideo.io.frame_source.FrameSource.render_run`).
+    Frames made in memory carry their record
+    (:meth:`~flickervideo.io.frame_source.FrameSource.render_run`).
     """
     carried = src.render_run()
     if carried is not None:

@@ -10,7 +10,8 @@ background and layers (:func:`~flickervideo.render.compose.compose`) over its ow
 the render's own imaging (:meth:`~flickervideo.render.imaging.Imaging.planes`) with the fixed
 patterns cropped from the whole frame's maps.
 
-What reaches into an ROI (read from the imaging, ``docs/design.md``, "Rendering"):
+What reaches into an ROI (read from the imaging; ``docs/design.md``, "Coverage and blur",
+"Pixel chain" and "Image processing"):
 
 - the lens blur is already in the layer weights (:func:`~flickervideo.optics.layer_weights`);
 - the sensor (shot, read, row noise, PRNU, DSNU, ADC, companding), the HDR merge, the luminance

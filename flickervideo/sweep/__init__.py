@@ -11,6 +11,8 @@ the chunking or the workers.
   space, :mod:`~flickervideo.campaign.space`);
 - :func:`evaluate_chunk` (:mod:`~flickervideo.sweep.engine`): one chunk's table;
 - :func:`run_sweep` (:mod:`~flickervideo.sweep.run`): the whole sweep into its folder;
+- :func:`measure_scene` (:mod:`~flickervideo.sweep.scene_series`): one scene configuration's
+  ROIs measured as ``render`` + ``measure`` of it would, from windows around the ROIs;
 - :mod:`~flickervideo.sweep.cluster`: chunks on Dask (a local cluster or a scheduler) and
   their Parquet parts, shared with datasets.
 """

@@ -1,6 +1,7 @@
 from .engine import BATCH, ChunkResult, SweepPlan, evaluate_chunk, plan_sweep
 from .load import SHIPPED, load_sweep, shipped_sweep, sweep_from_dict, sweep_schema
 from .run import MARKER, SweepResult, run_sweep
+from .scene_series import SceneFrames, SceneSeries, measure_scene
 from .space import AxisError, Space, build_space, space_of
 from .spec import SweepFile
 
@@ -10,6 +11,8 @@ __all__ = [
     "SHIPPED",
     "AxisError",
     "ChunkResult",
+    "SceneFrames",
+    "SceneSeries",
     "Space",
     "SweepFile",
     "SweepPlan",
@@ -17,6 +20,7 @@ __all__ = [
     "build_space",
     "evaluate_chunk",
     "load_sweep",
+    "measure_scene",
     "plan_sweep",
     "run_sweep",
     "shipped_sweep",
