@@ -89,12 +89,30 @@ def led16(*, noise: bool = False, frames: int = 3, luminance: float = 2000.0) ->
     }  # fmt: skip
 
 
+#: Edits of ``led16``: a sparse 4x4 tile (halo 3), mono (1x1 tile, no halo), an odd-sized frame
+#: with an ROI in its corner (windows clipped at the frame's edge, off the tile grid), and an ROI
+#: overlapping the LED's (their windows merge).
+LED16 = {
+    "cfa4x4": lambda d: d["sensor"].update(cfa="RGGBGRBGGBRGBGGR"),
+    "mono": lambda d: d["sensor"].update(cfa="mono"),
+    "edge": lambda d: (
+        d["camera"].update(width=95, height=63),
+        d["rois"].append({"name": "corner", "x": 80, "y": 48, "width": 15, "height": 15}),
+    ),
+    "overlap": lambda d: d["rois"].append(
+        {"name": "half", "x": 47, "y": 31, "width": 16, "height": 16}
+    ),
+}
+
+
 def _variant(key: str) -> tuple[dict[str, Any], str | None]:
     """The scene data of a case and the channel measured (None: the default, Y)."""
-    if key == "led16":
-        return led16(), None
-    if key == "led16/raw.e1":
-        return led16(), "raw.e1"
+    if key.startswith("led16"):
+        what, _, channel = key.partition("/")
+        data = led16()
+        for edit in what.split("+")[1:]:
+            LED16[edit](data)
+        return data, channel or None
     name, _, what = key.partition("+")
     data = _quiet(_short(name))
     if what == "blur":
@@ -115,6 +133,11 @@ CASES = [
     "headlamp_hdr+hdr",
     "led16",
     "led16/raw.e1",
+    "led16+cfa4x4/hdr",
+    "led16+cfa4x4",
+    "led16+mono",
+    "led16+edge/raw.e0",
+    "led16+overlap/raw.e2",
 ]
 
 
@@ -132,7 +155,42 @@ def test_windowed_equals_whole_frames(key):
     assert win.truth == plain.truth and win.truth_notes == plain.truth_notes
     assert np.array_equal(win.truth_series, plain.truth_series)
     if channel is not None and channel.startswith(("raw.", "hdr")):
-        assert {r["plane"] for r in win.rois} >= {"R", "B"}  # per CFA plane, as measure does
+        # per CFA plane, as measure does on a mosaic
+        assert all(r["plane"] for r in win.rois) and len(win.rois) > len(scene.rois)
+
+
+def test_windows_merge_and_keep_the_cfa_phase():
+    data, _ = _variant("led16+overlap")
+    data["rois"].append({"name": "far", "x": 70, "y": 5, "width": 3, "height": 3})
+    win = measure_scene(scene_from_dict(data, name="led16")).windows
+    # RGGB: halo 1, starts rounded down and ends up to even; led (39, 23, 16 x 16) and half
+    # (47, 31) overlap and merge into rows 22-48, columns 38-64; the road (4, 4) and far
+    # (70, 5, 3 x 3) stand alone
+    assert win is not None
+    got = sorted((w.r0, w.r1, w.c0, w.c1) for w in win)
+    assert got == [(2, 22, 2, 22), (4, 10, 68, 74), (22, 48, 38, 64)]
+
+
+def test_windows_need_their_halo(monkeypatch):
+    import flickervideo.render.window as window
+
+    data = led16()
+    data.pop("hdr")  # one exposure: the lamp is lit in Y
+    data["camera"]["exposure_ms"] = 8.0
+    data.pop("measure")
+    # a 4 x 4 ROI at even offsets on the lamp's left edge (the lamp starts at column 37)
+    data["rois"] = [{"name": "edge", "x": 36, "y": 24, "width": 4, "height": 4}]
+    scene = scene_from_dict(data, name="led16")
+    plain = measure_scene(scene, windowed=False)
+    assert measure_scene(scene).measurement.series.mean.tolist() == (
+        plain.measurement.series.mean.tolist()
+    )
+    monkeypatch.setattr(window, "halo_px", lambda plan: 0)
+    bare = measure_scene(scene)
+    # without the halo the window is the ROI, and the demosaic mirrors at its edge (column 36
+    # sees column 37, lit, where the frame has 35, dark): the ROI's Y comes out brighter
+    assert bare.windows == (window.Window(24, 28, 36, 40),)
+    assert np.all(bare.measurement.series.mean > plain.measurement.series.mean)
 
 
 def test_windows_are_fewer_pixels_on_the_chart():
@@ -169,22 +227,31 @@ def _csv(path) -> np.ndarray:
     return np.array([[float(v) for v in r[1:]] for r in rows])
 
 
-def _render_and_measure(scene, folder, channel=None):
-    render(scene, folder / "render", formats=["exr"])
+def _render_and_measure(scene, folder, channel=None, metrics=()):
+    render(scene, folder / "render", formats=["exr"], metrics=metrics)
     argv = ["measure", str(folder / "render"), "--output", str(folder / "m"), "--quiet"]
-    rc, _, err = run_cli(argv + ([] if channel is None else ["--channel", channel]))
+    argv += [] if channel is None else ["--channel", channel]
+    rc, _, err = run_cli(argv + [x for m in metrics for x in ("--metric", m)])
     assert rc == 0, err
     metrics = json.loads((folder / "m" / "metrics.json").read_text())
     run = json.loads((folder / "render" / "run.json").read_text())
     return metrics, run
 
 
+#: Extra metrics of a case (named with FMI, as a campaign names them: it is not added twice).
+EXTRA = {"paper_hdr": ("fmi", "percent_flicker"), "led16/raw.e1": ("percent_flicker",)}
+
+
 @pytest.mark.parametrize("key", [*SHIPPED, "traffic_light_rggb+blur", "led16/raw.e1"])
 def test_equals_render_and_measure(key, tmp_path):
     data, channel = _variant(key)
     scene = scene_from_dict(data, base=SCENES, name=data.get("name", key))
-    got = measure_scene(scene, channel=channel)
-    metrics, run = _render_and_measure(scene, tmp_path, channel)
+    extra = EXTRA.get(key, ())
+    got = measure_scene(scene, channel=channel, metrics=extra)
+    given = tuple(m for m in extra if m != "fmi")
+    metrics, run = _render_and_measure(scene, tmp_path, channel, given)
+    if extra:
+        assert "percent_flicker" in got.rois[0] and "percent_flicker" in got.truth[0]
     _close(got.rois, metrics["rois"], 1e-6, "rois")
     assert got.notes == metrics["notes"]
     series = _csv(tmp_path / "m" / "timeseries.csv")
@@ -228,3 +295,18 @@ def test_noise_agrees_in_distribution_and_the_test_has_power():
     # the draws differ from the render's (their own streams), the distribution does not
     assert not np.array_equal(base, win)
     assert np.mean(win[:, led]) == pytest.approx(np.mean(base[:, led]), rel=0.01)
+
+
+def test_frames_cut_the_measurement_as_render_frames_does(tmp_path):
+    from flickervideo.scene import load_scene, with_frames
+
+    scene = load_scene(SCENES / "p2020_validation.yaml")
+    # 12 frames: the off stretch [0, 30) is cut to [0, 12), the start frame 30 goes back to 0,
+    # and render and measure both say so in their notes
+    got = measure_scene(scene, frames=12)
+    metrics, run = _render_and_measure(with_frames(scene, 12), tmp_path)
+    assert got.options.reference_off_frames == (0, 12) and got.options.start_frame == 0
+    assert any(n.startswith("render: ") for n in got.notes)
+    assert got.notes == metrics["notes"] and got.truth_notes == run["notes"]
+    _close(got.rois, metrics["rois"], 1e-6, "rois")
+    _close(got.truth, run["ground_truth"]["rois"], 1e-12, "ground_truth")

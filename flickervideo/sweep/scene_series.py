@@ -37,11 +37,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ..campaign.plan import ALWAYS_RENDERED
 from ..io.frame_source import FloatFrame, FrameSource, pick_channel
 from ..io.rois import ROI_DEFAULT_KEYS
 from ..isp import KIND_CHANNELS
 from ..measure import MeasureOptions, MeasureResult, measure
 from ..metrics import get_metric
+from ..metrics.roi import ROISeries
 from ..render import PaperImaging, PhysicalImaging, RenderPlan, RoiTruth, iter_frames, plan_render
 from ..render.manifest import ManifestWriter
 from ..render.window import Window, WindowedPlan, window_frames
@@ -79,6 +81,21 @@ class SceneSeries:
     def notes(self) -> list[str]:
         """The measurement's notes, as ``metrics.json`` has them."""
         return self.measurement.notes
+
+    @property
+    def series(self) -> ROISeries:
+        """The measured series: ``mean`` and ``maximum``, (F, n), one column per entry."""
+        return self.measurement.series
+
+    @property
+    def source(self) -> dict[str, Any]:
+        """What ``metrics.json`` says of the input (the in-memory render, its channel, ...)."""
+        return self.measurement.source
+
+    @property
+    def options(self) -> MeasureOptions:
+        """The options measured with (the saturation level found filled in)."""
+        return self.measurement.options
 
 
 def _plane_names(plan: RenderPlan) -> tuple[str, ...]:
@@ -243,8 +260,9 @@ def measure_scene(
     scene : Scene
         The configuration.
     metrics : sequence of str, optional
-        Metrics of the registry (or ``MODULE:FUNCTION``) beside FMI, FDI and MMP, in both the
-        measurement (``measure --metric``) and the truth (``render --metric``).
+        Metrics of the registry (or ``MODULE:FUNCTION``) in both the measurement (``measure
+        --metric``) and the truth (``render --metric``); FMI, FDI and MMP are always there
+        (named here, they are not added twice, as a dataset's renders do).
     frames : int, optional
         Render this many frames instead of the scene's (``render --frames``,
         :func:`~flickervideo.scene.with_frames`).
@@ -263,13 +281,14 @@ def measure_scene(
     """
     if frames is not None:
         scene = with_frames(scene, frames)
+    extra = tuple(m for m in metrics or () if m not in ALWAYS_RENDERED)
     plan = plan_render(scene)
     truth = RoiTruth.of(plan)
     wplan = WindowedPlan.of(plan) if windowed else None
     made = _plain(plan, truth) if wplan is None else _windowed(wplan, truth)
-    src = SceneFrames(plan, truth, made, channel=channel, metrics=metrics or ())
+    src = SceneFrames(plan, truth, made, channel=channel, metrics=extra)
     opts = default_options(scene) if options is None else options
-    result = measure(src, scene.rois, opts, metrics=metrics or ())
+    result = measure(src, scene.rois, opts, metrics=extra)
     said = src.manifest.notes  # what rois.json says, which measure's command repeats first
     if said:
         result = replace(result, notes=[f"render: {n}" for n in said] + result.notes)
