@@ -14,7 +14,8 @@ Where the expected values come from:
   Kolmogorov-Smirnov test (``scipy.stats.ks_2samp``) on 240 frames of a steady dim lamp keeps
   the null (p > 0.01), and the same test rejects it (p < 1e-3) when the lamp is 2 % brighter (a
   shift of about 0.6 of the means' spread: p was 1e-7 to 1e-22 on the four planes), so a pass
-  is not for want of power.
+  is not for want of power; the same on the paper pixel's noise (p 0.99 and 2e-14); the
+  fixed-pattern maps a window uses are the whole frame's, cropped (the same values).
 
 The scenes: every shipped scene (au, paper, RGGB, RCCB, three-exposure DOL HDR, split pixel)
 cut to three frames as ``tests/_render_digest.py``'s ``short_scene`` cuts them, with the sensor's
@@ -310,3 +311,38 @@ def test_frames_cut_the_measurement_as_render_frames_does(tmp_path):
     assert got.notes == metrics["notes"] and got.truth_notes == run["notes"]
     _close(got.rois, metrics["rois"], 1e-6, "rois")
     _close(got.truth, run["ground_truth"]["rois"], 1e-12, "ground_truth")
+
+
+def test_paper_pixel_noise_agrees_in_distribution():
+    data = yaml.safe_load((SCENES / "paper_hdr.yaml").read_text(encoding="utf-8"))
+    data["camera"]["frames"] = 240
+    data["lights"][0]["source"] = {"kind": "constant", "level": 0.1}  # 1.1 au: below the well
+    data["rois"] = [{"name": "spot", "x": 30, "y": 20, "width": 4, "height": 4}]
+    data.pop("measure")
+
+    def spot(level, windowed):
+        data["lights"][0]["source"]["level"] = level
+        s = measure_scene(scene_from_dict(data, name="paper"), windowed=windowed)
+        return s.series.mean[:, 0]
+
+    # 110 e- a pixel: a 16-pixel mean spreads by about 0.026 au, a 2 % change moves it 0.022
+    base, win, brighter = spot(0.1, False), spot(0.1, True), spot(0.102, True)
+    assert stats.ks_2samp(base, win).pvalue > 0.01
+    assert stats.ks_2samp(base, brighter).pvalue < 1e-3
+    assert not np.array_equal(base, win)
+
+
+def test_windows_use_the_whole_frames_fixed_patterns():
+    from flickervideo.render import plan_render
+    from flickervideo.render.window import WindowedPlan
+
+    plan = plan_render(scene_from_dict(led16(noise=True), name="led16"))
+    wplan = WindowedPlan.of(plan)
+    assert len(wplan.parts) == 2
+    for i, part in enumerate(wplan.parts):
+        ys, xs = part.window.slices
+        assert part.plan.imaging.window == i and plan.imaging.window is None
+        for own, whole in zip(part.plan.imaging.fixed, plan.imaging.fixed, strict=True):
+            assert np.array_equal(own.prnu_gain, whole.prnu_gain[ys, xs])
+            assert np.array_equal(own.dsnu_e, whole.dsnu_e[ys, xs])
+            assert own.prnu_gain.std() > 0  # prnu 0.01: a map, not ones
