@@ -8,8 +8,10 @@ its own) builds the scene cut to ``--frames`` frames, runs :func:`measure_scene`
 - ``windowed``: only the windows the ROIs need (:mod:`flickervideo.render.window`).
 
 Each configuration also pays the per-run plan (:func:`~flickervideo.render.plan_render`: the
-layer weights over the whole frame, the fixed-pattern maps) and the exact truth
-(:class:`~flickervideo.render.RoiTruth`), the same on both paths; their time is printed apart.
+layer weights over the whole frame, the fixed-pattern maps), the exact truth
+(:class:`~flickervideo.render.RoiTruth`) and the windows (:func:`scene_frames`), printed apart
+(``plan``, the windowed path's), and the frames made alone are timed too (``(frames)``: every
+channel ``measure`` reads); the rest is ``measure`` and the truth's metrics.
 The scenes: the chart (``p2020_chart``, 1920 x 1080, 43 ROIs, au, from 2.1 s where its lamps
 flicker), ``lfm_split_pixel`` (320 x 200 RCCB split pixel, with its noise), and ``led16``: a
 16 x 16 LED ROI in a 1920 x 1080 frame through RGGB, three DOL exposures (8, 1, 0.125 ms) and a
@@ -30,9 +32,8 @@ import json, resource, sys, time
 from importlib import resources
 from pathlib import Path
 import yaml
-from flickervideo.render import RoiTruth, plan_render
 from flickervideo.scene import load_scene, scene_from_dict, with_frames
-from flickervideo.sweep.scene_series import measure_scene
+from flickervideo.sweep.scene_series import measure_scene, scene_frames
 
 name, frames, repeat = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 KNEES = [[0, 0], [2048, 2048], [4095, 3000]]
@@ -64,11 +65,20 @@ else:
 measure_scene(scene, windowed=False)
 measure_scene(scene)
 out = {}
-t = time.perf_counter()
-for _ in range(repeat):
-    RoiTruth.of(plan_render(scene))
-out["plan"] = (time.perf_counter() - t) / repeat
 for label, windowed in (("plain", False), ("windowed", True)):
+    plan = made = 0.0
+    t = time.perf_counter()
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        src = scene_frames(scene, windowed=windowed)
+        t1 = time.perf_counter()
+        raw = tuple(c for c in src.channels if c.startswith("raw."))  # what measure reads too
+        for _ in src.iter_channels(raw):
+            pass
+        plan += t1 - t0
+        made += time.perf_counter() - t1
+    out[f"{label}_frames"] = made / repeat
+    out["plan"] = plan / repeat
     t = time.perf_counter()
     for _ in range(repeat):
         s = measure_scene(scene, windowed=windowed)
@@ -91,15 +101,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--frames", type=int, default=30, help="frames a configuration (30)")
     ap.add_argument("--repeat", type=int, default=3, help="configurations timed per path (3)")
     args = ap.parse_args(argv)
-    print(f"time per configuration of {args.frames} frames (mean of {args.repeat}); plan + "
-          "truth: plan_render and RoiTruth, paid by both paths")  # fmt: skip
+    print(f"time per configuration of {args.frames} frames (mean of {args.repeat}): the "
+          "whole measure_scene, and (frames) making the frames alone; plan: plan_render, "
+          "RoiTruth and the windows, paid by both paths")  # fmt: skip
     print(f"{'scene':>16s} {'ROIs':>5s} {'windows':>8s} {'pixels':>7s} {'plain':>8s} "
-          f"{'windowed':>9s} {'speed-up':>8s} {'plan+truth':>10s} {'peak RSS':>9s}")  # fmt: skip
+          f"{'(frames)':>9s} {'windowed':>9s} {'(frames)':>9s} {'speed-up':>8s} {'plan':>7s} "
+          f"{'peak RSS':>9s}")  # fmt: skip
     for name in SCENES:
         r = run_child(CHILD, name, str(args.frames), str(args.repeat))
         share = r["pixels"] / r["frame_pixels"]
         print(f"{name:>16s} {r['rois']:5d} {r['windows']:8d} {share:6.1%} {r['plain']:7.3f}s "
-              f"{r['windowed']:8.3f}s {r['plain'] / r['windowed']:7.1f}x {r['plan']:9.3f}s "
+              f"{r['plain_frames']:8.3f}s {r['windowed']:8.3f}s {r['windowed_frames']:8.3f}s "
+              f"{r['plain'] / r['windowed']:7.1f}x {r['plan']:6.3f}s "
               f"{r['max_rss_mb']:6.0f} MB")  # fmt: skip
     return 0
 

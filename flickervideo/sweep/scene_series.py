@@ -1,11 +1,11 @@
 """A scene's ROIs measured as ``render`` + ``measure`` of it would, without files or whole frames.
 
-Exports :class:`SceneSeries`, :class:`SceneFrames` and :func:`measure_scene`. A sweep over
-scenes must not have a camera model of its own: for each configuration (a
-:class:`~flickervideo.scene.Scene`) :func:`measure_scene` gives, per ROI (per CFA plane on a raw
-channel), the series and the metrics-table entries that ``flickervideo measure`` of the render's
-folder writes to ``metrics.json``, and the exact ground truth that ``run.json`` holds. It runs
-the render's own frame code and ``measure``'s own core:
+Exports :class:`SceneSeries`, :class:`SceneFrames`, :func:`measure_scene`, :func:`scene_frames`
+and :func:`default_options`. A sweep over scenes must not have a camera model of its own: for
+each configuration (a :class:`~flickervideo.scene.Scene`) :func:`measure_scene` gives, per ROI
+(per CFA plane on a raw channel), the series and the metrics-table entries that ``flickervideo
+measure`` of the render's folder writes to ``metrics.json``, and the exact ground truth that
+``run.json`` holds. It runs the render's own frame code and ``measure``'s own core:
 
 - the frames: the whole render's (:func:`~flickervideo.render.iter_frames`, the plain path, the
   definition) or the windowed render's (:mod:`~flickervideo.render.window`: only the pixels the
@@ -49,7 +49,7 @@ from ..render.manifest import ManifestWriter
 from ..render.window import Window, WindowedPlan, window_frames
 from ..scene import Scene, with_frames
 
-__all__ = ["SceneFrames", "SceneSeries", "measure_scene"]
+__all__ = ["SceneFrames", "SceneSeries", "default_options", "measure_scene", "scene_frames"]
 
 #: One frame: its index, a function giving a plane of the whole frame, its exact ROI means.
 Frame = tuple[int, Callable[[str], FloatFrame], npt.NDArray[np.float64] | None]
@@ -123,6 +123,8 @@ class SceneFrames(FrameSource):
         The channel measured (default ``Y``, as for a render folder).
     metrics : sequence of str
         Extra metrics of the ground truth (``render --metric``).
+    windows : tuple of Window, optional
+        The windows the frames are made of (None: whole frames).
 
     ``render_run`` is the part of ``run.json`` that ``measure`` reads (the scene, the ground
     truth), once the frames have been read. :meth:`iter_channels` reuses its arrays between
@@ -137,9 +139,11 @@ class SceneFrames(FrameSource):
         *,
         channel: str | None = None,
         metrics: Sequence[str] = (),
+        windows: tuple[Window, ...] | None = None,
     ) -> None:
         scene, imaging = plan.scene, plan.imaging
         self.plan = plan
+        self.windows = windows
         self.kind = "render"
         self.path = Path(f"<scene {scene.name}>")
         self.names = None
@@ -282,21 +286,33 @@ def measure_scene(
     if frames is not None:
         scene = with_frames(scene, frames)
     extra = tuple(m for m in metrics or () if m not in ALWAYS_RENDERED)
-    plan = plan_render(scene)
-    truth = RoiTruth.of(plan)
-    wplan = WindowedPlan.of(plan) if windowed else None
-    made = _plain(plan, truth) if wplan is None else _windowed(wplan, truth)
-    src = SceneFrames(plan, truth, made, channel=channel, metrics=extra)
+    src = scene_frames(scene, windowed=windowed, channel=channel, metrics=extra)
     opts = default_options(scene) if options is None else options
     result = measure(src, scene.rois, opts, metrics=extra)
     said = src.manifest.notes  # what rois.json says, which measure's command repeats first
     if said:
         result = replace(result, notes=[f"render: {n}" for n in said] + result.notes)
     rois, notes = src.ground_truth()
-    return SceneSeries(
-        result,
-        rois,
-        src.manifest.series.copy(),
-        notes,
-        None if wplan is None else wplan.windows,
-    )
+    return SceneSeries(result, rois, src.manifest.series.copy(), notes, src.windows)
+
+
+def scene_frames(
+    scene: Scene,
+    *,
+    windowed: bool = True,
+    channel: str | None = None,
+    metrics: Sequence[str] = (),
+) -> SceneFrames:
+    """The frames of the render of ``scene`` as ``measure`` reads them, made in memory.
+
+    The plan and the exact truth are computed here (once per configuration); the frames as
+    they are read: whole (``windowed=False``) or only the windows of the scene's ROIs.
+    ``metrics``: the extra metrics of the truth (``render --metric``).
+    """
+    plan = plan_render(scene)
+    truth = RoiTruth.of(plan)
+    if not windowed:
+        return SceneFrames(plan, truth, _plain(plan, truth), channel=channel, metrics=metrics)
+    wplan = WindowedPlan.of(plan)
+    made = _windowed(wplan, truth)
+    return SceneFrames(plan, truth, made, channel=channel, metrics=metrics, windows=wplan.windows)
