@@ -159,6 +159,7 @@ class SceneFrames(FrameSource):
         extra = [get_metric(m) for m in metrics]
         self.manifest = ManifestWriter(plan, truth, ("exr",), metrics=extra)
         self._run: dict[str, Any] | None = None
+        self._truth: tuple[list[dict[str, Any]], list[str]] | None = None
 
     @property
     def n_frames(self) -> int:
@@ -169,11 +170,11 @@ class SceneFrames(FrameSource):
         self, extra: tuple[str, ...] = ()
     ) -> Iterator[tuple[FloatFrame, dict[str, FloatFrame]]]:
         """Yield each frame's channel with its ``extra`` channels; the truth is kept."""
+        self._run = self._truth = None
         for k, get, means in self._frames():
             if means is not None:
                 self.manifest.series[k] = means
             yield get(self.channel), {c: get(c) for c in extra}
-        self._run = None
 
     def __iter__(self) -> Iterator[FloatFrame]:
         """Yield the frames in order, each a new (R, C) float64 array."""
@@ -189,9 +190,14 @@ class SceneFrames(FrameSource):
         raise AssertionError(k)  # pragma: no cover - _check_index bounds k
 
     def ground_truth(self) -> tuple[list[dict[str, Any]], list[str]]:
-        """``run.json``'s ``ground_truth.rois`` and ``notes``, from the frames read so far."""
-        rois, fit = self.manifest.truth_entries()
-        return rois, [*self.manifest.notes, *fit]
+        """``run.json``'s ``ground_truth.rois`` and ``notes``, once the frames have been read.
+
+        Computed once per reading (the statistics, metrics and x_dark of the exact series).
+        """
+        if self._truth is None:
+            rois, fit = self.manifest.truth_entries()
+            self._truth = rois, [*self.manifest.notes, *fit]
+        return self._truth
 
     def render_run(self) -> dict[str, Any]:
         """The part of ``run.json`` that ``measure`` reads: the kind, scene and ground truth."""
