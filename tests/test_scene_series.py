@@ -346,3 +346,18 @@ def test_windows_use_the_whole_frames_fixed_patterns():
             assert np.array_equal(own.prnu_gain, whole.prnu_gain[ys, xs])
             assert np.array_equal(own.dsnu_e, whole.dsnu_e[ys, xs])
             assert own.prnu_gain.std() > 0  # prnu 0.01: a map, not ones
+
+
+def test_window_noise_streams_are_their_own_and_reproducible():
+    from flickervideo.sensor.noise import frame_rng, window_rng
+
+    def draw(rng):
+        return rng.standard_normal(8).tolist()
+
+    # SeedSequence(seed, spawn_key=(2, k, e, w)): reproducible, and apart from the frame's
+    # stream (0, k, e), its children (the chain's shot, read and row noise) and other windows
+    first = draw(window_rng(5, 3, 1, 0))
+    assert first == draw(window_rng(5, 3, 1, 0))
+    others = [draw(window_rng(5, 3, 1, 1)), draw(window_rng(5, 4, 1, 0)), draw(frame_rng(5, 3, 1))]
+    others += [draw(c) for c in frame_rng(5, 3, 1).spawn(3)]
+    assert all(first != o for o in others)

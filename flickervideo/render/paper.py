@@ -9,7 +9,9 @@ the full-well clip) and several exposures are merged by
 
 The noise of frame k and exposure e draws from its own generator,
 :func:`~flickervideo.sensor.noise.frame_rng` (seed, k, e), as the physical render's does: a
-frame does not depend on the threads or on the order in which frames are made.
+frame does not depend on the threads or on the order in which frames are made (a window of a
+windowed render, :mod:`~flickervideo.render.window`, draws from its own,
+:func:`~flickervideo.sensor.noise.window_rng`).
 """
 
 from __future__ import annotations
