@@ -184,19 +184,22 @@ class WindowedPlan:
         return cls(plan, chosen, tuple(parts))
 
     def row_integrals(
-        self, part: _Part, frames: npt.NDArray[np.int64], exposure: int
-    ) -> npt.NDArray[np.float64]:
-        """(S_w, F, R_w) row integrals of one window's sources over its rows (absolute rows).
+        self, part: _Part, frames: npt.NDArray[np.int64]
+    ) -> list[npt.NDArray[np.float64]]:
+        """Per exposure, (S_w, F, R_w) row integrals of a window's sources over its rows, au.
 
         The same computation as :func:`~flickervideo.render.compose.row_integrals`, element by
-        element, on the window's rows only.
+        element, on the window's rows only (their absolute indices: the frame's timing).
         """
         t0, t1 = self.plan.scene.camera.timing().windows(frames, part.rows)
-        a, b = t0[:, :, exposure], t1[:, :, exposure]
-        out = np.empty((len(part.plan.sources), frames.size, part.rows.size))
-        for j, light in enumerate(part.plan.sources):
-            out[j] = light.integral(a, b)
-        out *= 1000.0
+        out = []
+        for e in range(t0.shape[2]):
+            a, b = t0[:, :, e], t1[:, :, e]
+            h = np.empty((len(part.plan.sources), frames.size, part.rows.size))
+            for j, light in enumerate(part.plan.sources):
+                h[j] = light.integral(a, b)
+            h *= 1000.0
+            out.append(h)
         return out
 
 
@@ -233,9 +236,7 @@ def window_frames(
     n_src, n_rows = len(plan.sources), plan.shape[0]
     for start in range(0, chosen.size, size):
         block = chosen[start : start + size]
-        per_part = [
-            [wplan.row_integrals(part, block, e) for e in range(n_exp)] for part in wplan.parts
-        ]
+        per_part = [wplan.row_integrals(part, block) for part in wplan.parts]
         means = None
         if truth is not None:
             whole = [np.zeros((n_src, block.size, n_rows)) for _ in range(n_exp)]
