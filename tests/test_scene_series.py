@@ -228,9 +228,9 @@ def _csv(path) -> np.ndarray:
     return np.array([[float(v) for v in r[1:]] for r in rows])
 
 
-def _render_and_measure(scene, folder, channel=None, metrics=()):
+def _render_and_measure(scene, folder, channel=None, metrics=(), more=()):
     render(scene, folder / "render", formats=["exr"], metrics=metrics)
-    argv = ["measure", str(folder / "render"), "--output", str(folder / "m"), "--quiet"]
+    argv = ["measure", str(folder / "render"), "--output", str(folder / "m"), "--quiet", *more]
     argv += [] if channel is None else ["--channel", channel]
     rc, _, err = run_cli(argv + [x for m in metrics for x in ("--metric", m)])
     assert rc == 0, err
@@ -361,3 +361,20 @@ def test_window_noise_streams_are_their_own_and_reproducible():
     others = [draw(window_rng(5, 3, 1, 1)), draw(window_rng(5, 4, 1, 0)), draw(frame_rng(5, 3, 1))]
     others += [draw(c) for c in frame_rng(5, 3, 1).spawn(3)]
     assert all(first != o for o in others)
+
+
+def test_options_override_the_folders_defaults_as_measure_does(tmp_path):
+    from flickervideo.errors import ParameterError
+
+    scene = scene_from_dict(led16(frames=4), name="led16")
+    # an on patch and a stretch off reference, which replaces the scene's off patch (road)
+    given = {"reference_on_roi": "road", "reference_off_frames": (0, 2), "threshold": None}
+    got = measure_scene(scene, options=given)
+    more = ["--reference-on-roi", "road", "--reference-off-frames", "0:2"]
+    metrics, _ = _render_and_measure(scene, tmp_path, more=more)
+    assert got.options.reference_off_roi is None and got.options.threshold == 0.1
+    assert got.rois[0]["x_ref_on_kind"] == metrics["rois"][0]["x_ref_on_kind"]
+    _close(got.rois, metrics["rois"], 1e-6, "rois")
+    assert got.notes == metrics["notes"]
+    with pytest.raises(ParameterError, match="reference-on-roi 'lamp' names no ROI"):
+        measure_scene(scene, options={"reference_on_roi": "lamp"})

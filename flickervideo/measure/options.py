@@ -1,6 +1,7 @@
 """How to measure: the options of ``measure``, and the ROIs and defaults an input brings.
 
-Exports :class:`MeasureOptions`, :func:`open_measurement` and :func:`rois_beside`. A render
+Exports :class:`MeasureOptions`, :func:`open_measurement`, :func:`rois_beside`, and
+:func:`merge_options` and :func:`check_reference_rois`, the rules it merges and checks by. A render
 folder brings its own ``rois.json``, which carries its scene's measurement defaults, and so does
 a video a render wrote, by the ``rois.json`` beside it; explicit options override them.
 """
@@ -19,7 +20,14 @@ from ..io.rois import read_rois
 from ..metrics.roi import ROI, check_rois
 from .encoding import DEFAULT_LINEARIZE, MeasuredSource, render_record
 
-__all__ = ["MeasureOptions", "check_frames", "open_measurement", "rois_beside"]
+__all__ = [
+    "MeasureOptions",
+    "check_frames",
+    "check_reference_rois",
+    "merge_options",
+    "open_measurement",
+    "rois_beside",
+]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -132,11 +140,23 @@ def open_measurement(
                              "measures others)")  # fmt: skip
     rois, defaults = read_rois(rois_path)
     check_rois(rois, height=src.height, width=src.width, source=str(rois_path))
+    opts = merge_options(defaults, overrides)
+    check_reference_rois(opts, rois)
+    return src, rois, opts
+
+
+def merge_options(
+    defaults: dict[str, Any], overrides: dict[str, Any] | None = None
+) -> MeasureOptions:
+    """The options of an ROI file's ``defaults`` with ``overrides`` (None values ignored).
+
+    An explicit reference of one kind (``reference_off_roi``) replaces the file's default of the
+    other kind (``reference_off_frames``); ``[A, B]`` stretches become tuples.
+    """
     merged = dict(defaults)
     for k, v in (overrides or {}).items():
         if v is not None:
             merged[k] = v
-    # an explicit reference of one kind replaces the file's default of the other kind
     for kind in ("off", "on"):
         if (overrides or {}).get(f"reference_{kind}_roi") is not None:
             merged.pop(f"reference_{kind}_frames", None)
@@ -145,15 +165,18 @@ def open_measurement(
     for k in ("reference_off_frames", "reference_on_frames"):
         if k in merged and merged[k] is not None:
             merged[k] = tuple(merged[k])
-    opts = MeasureOptions(**merged)
+    return MeasureOptions(**merged)
+
+
+def check_reference_rois(options: MeasureOptions, rois: tuple[ROI, ...]) -> None:
+    """Refuse a reference ROI (``reference_off_roi``, ``reference_on_roi``) that names none."""
     names = {r.name for r in rois}
     for k in ("reference_off_roi", "reference_on_roi"):
-        v = getattr(opts, k)
+        v = getattr(options, k)
         if v is not None and v not in names:
             raise ParameterError(
                 f"{k.replace('_', '-')} {v!r} names no ROI; ROIs: {', '.join(r.name for r in rois)}"
             )
-    return src, rois, opts
 
 
 def check_frames(options: MeasureOptions, n: int | None, where: str) -> None:

@@ -28,7 +28,7 @@ scene.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from pathlib import Path
@@ -42,6 +42,7 @@ from ..io.frame_source import FloatFrame, FrameSource, pick_channel
 from ..io.rois import ROI_DEFAULT_KEYS
 from ..isp import KIND_CHANNELS
 from ..measure import MeasureOptions, MeasureResult, measure
+from ..measure.options import check_reference_rois, merge_options
 from ..metrics import get_metric
 from ..metrics.roi import ROISeries
 from ..render import PaperImaging, PhysicalImaging, RenderPlan, RoiTruth, iter_frames, plan_render
@@ -244,14 +245,18 @@ def _windowed(wplan: WindowedPlan, truth: RoiTruth) -> Callable[[], Iterator[Fra
     return frames
 
 
-def default_options(scene: Scene) -> MeasureOptions:
-    """The options ``measure`` takes for the render's folder: its ``rois.json`` defaults."""
+def default_options(scene: Scene, overrides: Mapping[str, Any] | None = None) -> MeasureOptions:
+    """The options ``measure`` takes for the render's folder, with ``overrides``.
+
+    The folder's ``rois.json`` defaults (the scene's ``measure`` section), merged with
+    ``overrides`` (keys of :class:`~flickervideo.measure.MeasureOptions`, None ignored) as
+    ``measure``'s options merge with them (:func:`~flickervideo.measure.options.merge_options`).
+    """
     dump = scene.measure.model_dump()
     found = {k: dump[k] for k in ROI_DEFAULT_KEYS if dump.get(k) is not None}
-    for k in ("reference_off_frames", "reference_on_frames"):
-        if k in found:
-            found[k] = tuple(found[k])
-    return MeasureOptions(**found)
+    opts = merge_options(found, dict(overrides or {}))
+    check_reference_rois(opts, scene.rois)
+    return opts
 
 
 def measure_scene(
@@ -259,7 +264,7 @@ def measure_scene(
     *,
     metrics: Sequence[str] | None = None,
     frames: int | None = None,
-    options: MeasureOptions | None = None,
+    options: MeasureOptions | Mapping[str, Any] | None = None,
     channel: str | None = None,
     windowed: bool = True,
 ) -> SceneSeries:
@@ -276,8 +281,10 @@ def measure_scene(
     frames : int, optional
         Render this many frames instead of the scene's (``render --frames``,
         :func:`~flickervideo.scene.with_frames`).
-    options : MeasureOptions, optional
-        How to measure; default the render folder's (the scene's ``measure`` section).
+    options : MeasureOptions or mapping, optional
+        How to measure: a MeasureOptions as it is, or a mapping of its keys that overrides the
+        render folder's defaults (the scene's ``measure`` section) as ``measure``'s options do
+        (``{"reference_on_roi": "patch"}``); default those defaults.
     channel : str, optional
         The EXR channel measured (default ``Y``; a raw channel, ``raw.e0``, measures per CFA
         plane, as ``measure --channel raw.e0`` does).
@@ -293,7 +300,7 @@ def measure_scene(
         scene = with_frames(scene, frames)
     extra = tuple(m for m in metrics or () if m not in ALWAYS_RENDERED)
     src = scene_frames(scene, windowed=windowed, channel=channel, metrics=extra)
-    opts = default_options(scene) if options is None else options
+    opts = options if isinstance(options, MeasureOptions) else default_options(scene, options)
     result = measure(src, scene.rois, opts, metrics=extra)
     said = src.manifest.notes  # what rois.json says, which measure's command repeats first
     if said:
