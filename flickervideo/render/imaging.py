@@ -205,7 +205,7 @@ class _Sensor:
     """What the physical imaging computes once per run."""
 
     weights: npt.NDArray[np.float64]
-    fixed: tuple[FixedPatterns, ...]
+    fixed: tuple[FixedPatterns | None, ...]
     white_balance: dict[str, float] | None
     merge: MergeLevels
     tone: ToneMapping
@@ -215,8 +215,9 @@ class PhysicalImaging(Imaging):
     """A physical camera: the sensor stage per exposure, then the ISP.
 
     ``weights`` (S, K) are the channel weights of each source and CFA kind (e-/s per unit
-    level), ``fixed`` the fixed patterns of each exposure, ``white_balance`` the display gains
-    (None without R, G and B), ``merge`` and ``tone`` the ISP's parameters.
+    level), ``fixed`` the fixed patterns of each exposure (None without noise: the mean chain
+    uses none), ``white_balance`` the display gains (None without R, G and B), ``merge`` and
+    ``tone`` the ISP's parameters.
     """
 
     unit = "e"
@@ -360,8 +361,8 @@ def physical_imaging(scene: Scene, names: tuple[str, ...]) -> PhysicalImaging:
     """The physical imaging of a scene whose visible sources are ``names`` (background first).
 
     Computes once per run: the channel weights (the camera equation through the CFA's filters
-    and QE), the fixed patterns of each exposure, the D65 white balance, and the ISP's merge
-    levels and tone mapping.
+    and QE), the fixed patterns of each exposure (with noise), the D65 white balance, and the
+    ISP's merge levels and tone mapping.
     """
     sensor = scene.sensor
     assert sensor is not None
@@ -379,8 +380,12 @@ def physical_imaging(scene: Scene, names: tuple[str, ...]) -> PhysicalImaging:
         f_number=scene.optics.f_number,
         transmittance=scene.optics.transmittance,
     )  # (S, K) e-/s per unit level
+    # without noise the pixel chain uses no fixed patterns (the mean chain): none are drawn,
+    # which saves a configuration of an HD sweep some 0.05 s an exposure
     fixed = tuple(
         fixed_patterns((cam.height, cam.width), params, fixed_rng(sensor.seed, e))
+        if params.noise
+        else None
         for e, params in enumerate(sensor.pixels)
     )
     gains = d65_gains(filters, kinds, sensor.qe)

@@ -141,7 +141,9 @@ def _crop_imaging(imaging: Imaging, win: Window, index: int) -> Imaging:
     if isinstance(out, PhysicalImaging):
         ys, xs = win.slices
         out.fixed = tuple(
-            FixedPatterns(prnu_gain=f.prnu_gain[..., ys, xs], dsnu_e=f.dsnu_e[..., ys, xs])
+            None
+            if f is None
+            else FixedPatterns(prnu_gain=f.prnu_gain[..., ys, xs], dsnu_e=f.dsnu_e[..., ys, xs])
             for f in out.fixed
         )
     return out
