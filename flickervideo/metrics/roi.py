@@ -18,7 +18,15 @@ import numpy.typing as npt
 
 from ..errors import ParameterError
 
-__all__ = ["ROI", "ROISeries", "RegionStats", "check_rois", "region_stats", "roi_stats"]
+__all__ = [
+    "ROI",
+    "ROISeries",
+    "RegionStats",
+    "check_rois",
+    "region_stats",
+    "roi_stats",
+    "sums_directly",
+]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -156,8 +164,7 @@ class RegionStats:
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Mean and maximum of each region of ``frame``, (R, C)."""
         img = np.asarray(frame)
-        direct = self._n * _DIRECT_NS_PER_REGION + self._area * _DIRECT_NS_PER_PIXEL
-        if direct <= _TABLE_NS_PER_PIXEL * img.size:  # a few small regions: sum each
+        if sums_directly(self._n, self._area, img.size):  # a few small regions: sum each
             means = np.empty(self._n)
             maxima = np.empty(self._n)
             for i, (ys, xs) in enumerate(self.regions):
@@ -175,6 +182,15 @@ class RegionStats:
             for h, w, index, r0, c0 in g.shapes:
                 maxima[index] = _maxima(plane, h, w, r0, c0)
         return means, maxima
+
+
+def sums_directly(n: int, area: int, size: int) -> bool:
+    """Whether :class:`RegionStats` sums ``n`` regions of ``area`` pixels in all one by one.
+
+    On a frame of ``size`` pixels; else it takes summed-area tables of the frame. The direct
+    sums of a region depend on its pixels and their layout alone, not on the rest of the frame.
+    """
+    return n * _DIRECT_NS_PER_REGION + area * _DIRECT_NS_PER_PIXEL <= _TABLE_NS_PER_PIXEL * size
 
 
 def _count(s: slice) -> int:

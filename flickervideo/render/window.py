@@ -1,14 +1,16 @@
 """A render restricted to the pixels its ROIs need: windows around the ROIs, imaged as frames are.
 
-Exports :class:`Window`, :func:`halo_px`, :func:`choose_windows`, :class:`WindowedPlan` and
-:func:`window_frames`. A measurement reads only its ROIs, so a sweep over configurations need
-not make whole frames: each ROI's box is grown by a halo that covers everything the imaging does
-spatially, aligned to the CFA tile so that every pixel keeps its CFA phase, and clipped to the
-frame; overlapping windows are merged. Per frame each window is composited from the cropped
-background and layers (:func:`~flickervideo.render.compose.compose`) over its own rows' integrals
-(the rows keep their absolute index, so the rolling-shutter timing is the frame's) and imaged by
-the render's own imaging (:meth:`~flickervideo.render.imaging.Imaging.planes`) with the fixed
-patterns cropped from the whole frame's maps.
+Exports :class:`Window`, :func:`halo_px`, :func:`choose_windows`, :class:`WindowedPlan`,
+:func:`window_frames`, and :class:`Canvas` (:func:`canvas_of`): the frame's rows that hold
+windows, stacked, for a reader of the planes. A measurement reads only its ROIs, so a sweep over
+configurations need not make whole frames: each ROI's box is grown by a halo that covers
+everything the imaging does spatially, aligned to the CFA tile so that every pixel keeps its CFA
+phase, and clipped to the frame; overlapping windows are merged. Per frame each window is
+composited from the cropped background and layers (:func:`~flickervideo.render.compose.compose`)
+over its own rows' integrals (the rows keep their absolute index, so the rolling-shutter timing
+is the frame's) and imaged by the render's own imaging
+(:meth:`~flickervideo.render.imaging.Imaging.planes`) with the fixed patterns cropped from the
+whole frame's maps.
 
 What reaches into an ROI (read from the imaging; ``docs/design.md``, "Coverage and blur",
 "Pixel chain" and "Image processing"):
@@ -44,7 +46,15 @@ from .imaging import Imaging, PhysicalImaging
 from .plan import Layer, RenderPlan
 from .truth import RoiTruth
 
-__all__ = ["Window", "WindowedPlan", "choose_windows", "halo_px", "window_frames"]
+__all__ = [
+    "Canvas",
+    "Window",
+    "WindowedPlan",
+    "canvas_of",
+    "choose_windows",
+    "halo_px",
+    "window_frames",
+]
 
 
 @dataclass(frozen=True)
@@ -60,6 +70,47 @@ class Window:
     def slices(self) -> tuple[slice, slice]:
         """(rows, cols) of the window in the frame."""
         return slice(self.r0, self.r1), slice(self.c0, self.c1)
+
+
+@dataclass(frozen=True)
+class Canvas:
+    """The frame's rows that hold windows, stacked: every column of the frame, fewer rows.
+
+    ``segments`` holds (a, b, offset): frame rows [a, b) are canvas rows [offset, offset + b -
+    a); each offset is a multiple of the CFA tile's rows, as each a is, so every pixel keeps
+    its CFA phase, and a region keeps its shape and its row stride (the frame's width).
+    """
+
+    height: int
+    width: int
+    segments: tuple[tuple[int, int, int], ...]
+
+    def row(self, r: int) -> int:
+        """The canvas row of frame row ``r`` (a row of a segment)."""
+        for a, b, offset in self.segments:
+            if a <= r < b:
+                return offset + r - a
+        raise ValueError(f"row {r} is in no window")
+
+    def slices(self, win: Window) -> tuple[slice, slice]:
+        """(rows, cols) of a window on the canvas."""
+        top = self.row(win.r0)
+        return slice(top, top + win.r1 - win.r0), slice(win.c0, win.c1)
+
+
+def canvas_of(windows: Sequence[Window], *, width: int, tile_rows: int = 1) -> Canvas:
+    """The canvas of ``windows``: the union of their rows, in runs, each run tile-aligned."""
+    spans: list[list[int]] = []
+    for r0, r1 in sorted((w.r0, w.r1) for w in windows):
+        if spans and r0 <= spans[-1][1]:
+            spans[-1][1] = max(spans[-1][1], r1)
+        else:
+            spans.append([r0, r1])
+    segments, offset = [], 0
+    for a, b in spans:
+        segments.append((a, b, offset))
+        offset += -(-(b - a) // tile_rows) * tile_rows
+    return Canvas(offset, width, tuple(segments))
 
 
 def _tile(plan: RenderPlan) -> tuple[int, int]:

@@ -28,6 +28,7 @@ scene.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
@@ -44,10 +45,10 @@ from ..isp import KIND_CHANNELS
 from ..measure import MeasureOptions, MeasureResult, measure
 from ..measure.options import check_reference_rois, merge_options
 from ..metrics import get_metric
-from ..metrics.roi import ROISeries
+from ..metrics.roi import ROISeries, sums_directly
 from ..render import PaperImaging, PhysicalImaging, RenderPlan, RoiTruth, iter_frames, plan_render
 from ..render.manifest import ManifestWriter
-from ..render.window import Window, WindowedPlan, window_frames
+from ..render.window import Canvas, Window, WindowedPlan, canvas_of, window_frames
 from ..scene import Scene, with_frames
 
 __all__ = ["SceneFrames", "SceneSeries", "default_options", "measure_scene", "scene_frames"]
@@ -126,6 +127,9 @@ class SceneFrames(FrameSource):
         Extra metrics of the ground truth (``render --metric``).
     windows : tuple of Window, optional
         The windows the frames are made of (None: whole frames).
+    canvas : Canvas, optional
+        The frames hold only the windows' rows (:class:`~flickervideo.render.window.Canvas`);
+        ``rois`` are the scene's ROIs on it. None: whole frames.
 
     ``render_run`` is the part of ``run.json`` that ``measure`` reads (the scene, the ground
     truth), once the frames have been read. :meth:`iter_channels` reuses its arrays between
@@ -141,15 +145,21 @@ class SceneFrames(FrameSource):
         channel: str | None = None,
         metrics: Sequence[str] = (),
         windows: tuple[Window, ...] | None = None,
+        canvas: Canvas | None = None,
     ) -> None:
         scene, imaging = plan.scene, plan.imaging
         self.plan = plan
         self.windows = windows
+        self.canvas = canvas
         self.kind = "render"
         self.path = Path(f"<scene {scene.name}>")
         self.names = None
         self.saturation_level = None
-        self.height, self.width = plan.shape
+        self.height, self.width = plan.shape if canvas is None else (canvas.height, canvas.width)
+        # the scene's ROIs where the frames hold them (on a canvas: their rows moved)
+        self.rois = scene.rois if canvas is None else tuple(
+            dataclasses.replace(r, y=canvas.row(r.y)) for r in scene.rois
+        )  # fmt: skip
         self.channels = _plane_names(plan)
         self.channel = pick_channel(channel, self.channels, "Y", str(self.path))
         # the first frame's header, as the EXR reader gives it (doubles read back unchanged)
@@ -224,9 +234,15 @@ def _plain(plan: RenderPlan, truth: RoiTruth) -> Callable[[], Iterator[Frame]]:
     return frames
 
 
-def _windowed(wplan: WindowedPlan, truth: RoiTruth) -> Callable[[], Iterator[Frame]]:
-    """The windowed render's frames, pasted into whole-frame buffers (0 outside the windows)."""
-    shape = wplan.plan.shape
+def _windowed(
+    wplan: WindowedPlan, truth: RoiTruth, canvas: Canvas | None
+) -> Callable[[], Iterator[Frame]]:
+    """The windowed render's frames, pasted into buffers (0 outside the windows).
+
+    Whole-frame buffers, or the canvas's rows only.
+    """
+    shape = wplan.plan.shape if canvas is None else (canvas.height, canvas.width)
+    at = [w.slices if canvas is None else canvas.slices(w) for w in wplan.windows]
 
     def frames() -> Iterator[Frame]:
         buffers: dict[str, FloatFrame] = {}
@@ -235,8 +251,8 @@ def _windowed(wplan: WindowedPlan, truth: RoiTruth) -> Callable[[], Iterator[Fra
             buf = buffers.get(name)
             if buf is None:
                 buf = buffers[name] = np.zeros(shape)
-            for win, p in zip(wplan.windows, planes, strict=True):
-                buf[win.slices] = p[name]
+            for where, p in zip(at, planes, strict=True):
+                buf[where] = p[name]
             return buf
 
         for wf in window_frames(wplan, truth=truth):
@@ -301,12 +317,21 @@ def measure_scene(
     extra = tuple(m for m in metrics or () if m not in ALWAYS_RENDERED)
     src = scene_frames(scene, windowed=windowed, channel=channel, metrics=extra)
     opts = options if isinstance(options, MeasureOptions) else default_options(scene, options)
-    result = measure(src, scene.rois, opts, metrics=extra)
+    result = _on_frame(measure(src, src.rois, opts, metrics=extra), scene)
     said = src.manifest.notes  # what rois.json says, which measure's command repeats first
     if said:
         result = replace(result, notes=[f"render: {n}" for n in said] + result.notes)
     rois, notes = src.ground_truth()
     return SceneSeries(result, rois, src.manifest.series.copy(), notes, src.windows)
+
+
+def _on_frame(result: MeasureResult, scene: Scene) -> MeasureResult:
+    """A measurement of a canvas as the frame's: each entry's ``y``, the height, the ROIs."""
+    by_name = {r.name: r for r in scene.rois}
+    for entry in result.rois:
+        entry["y"] = by_name[entry["roi"]].y
+    source = dict(result.source, height=scene.camera.height)
+    return replace(result, source=source, series=replace(result.series, rois=scene.rois))
 
 
 def scene_frames(
@@ -327,5 +352,30 @@ def scene_frames(
     if not windowed:
         return SceneFrames(plan, truth, _plain(plan, truth), channel=channel, metrics=metrics)
     wplan = WindowedPlan.of(plan)
-    made = _windowed(wplan, truth)
-    return SceneFrames(plan, truth, made, channel=channel, metrics=metrics, windows=wplan.windows)
+    canvas = _canvas(plan, wplan.windows)
+    made = _windowed(wplan, truth, canvas)
+    return SceneFrames(
+        plan, truth, made, channel=channel, metrics=metrics, windows=wplan.windows, canvas=canvas
+    )
+
+
+def _canvas(plan: RenderPlan, windows: tuple[Window, ...]) -> Canvas | None:
+    """The canvas of the windows' rows, when ``measure`` sums the ROIs there as on the frame.
+
+    ``measure`` takes its means by direct sums of each region (the same numbers wherever the
+    region lies, its shape and row stride kept) or by summed-area tables of the frame (whose
+    rounding depends on the frame), by the frame's size
+    (:func:`~flickervideo.metrics.roi.sums_directly`): the canvas, smaller than the frame, is
+    used when the direct sums are chosen on it, so on the frame too, even were every ROI
+    measured per CFA plane; None (whole frames) otherwise, or when it would not be smaller.
+    """
+    imaging = plan.imaging
+    th, tw = imaging.cfa.tile.shape if isinstance(imaging, PhysicalImaging) else (1, 1)
+    canvas = canvas_of(windows, width=plan.shape[1], tile_rows=int(th))
+    rois = plan.scene.rois
+    area = sum(r.width * r.height for r in rois)
+    if canvas.height >= plan.shape[0]:
+        return None
+    if not sums_directly(len(rois) * int(th * tw), area, canvas.height * canvas.width):
+        return None
+    return canvas
