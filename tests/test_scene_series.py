@@ -378,3 +378,17 @@ def test_options_override_the_folders_defaults_as_measure_does(tmp_path):
     assert got.notes == metrics["notes"]
     with pytest.raises(ParameterError, match="reference-on-roi 'lamp' names no ROI"):
         measure_scene(scene, options={"reference_on_roi": "lamp"})
+
+
+def test_the_canvas_holds_the_windows_rows_only_where_sums_are_the_frames():
+    from flickervideo.sweep.scene_series import scene_frames
+
+    chart = scene_from_dict(_quiet(_short("p2020_chart")), base=SCENES, name="p2020_chart")
+    src = scene_frames(chart)
+    # six rows of 78-pixel patches and the background's 108 rows (27-135, which meet the first
+    # patch row, 116-194): 557 of the 1080 rows, every column
+    assert src.canvas is not None and (src.canvas.height, src.canvas.width) == (557, 1920)
+    assert [r.y for r in src.rois][:2] == [116 - 27, 116 - 27] and src.rois[0].x == chart.rois[0].x
+    # led16 measured per plane: 4 x 2 regions cost more summed one by one than tables of its
+    # 38 x 96 canvas (rows 2-40) would, so measure would take tables there: whole frames
+    assert scene_frames(scene_from_dict(led16(), name="led16")).canvas is None

@@ -9,7 +9,8 @@ measure`` of the render's folder writes to ``metrics.json``, and the exact groun
 
 - the frames: the whole render's (:func:`~flickervideo.render.iter_frames`, the plain path, the
   definition) or the windowed render's (:mod:`~flickervideo.render.window`: only the pixels the
-  ROIs need, each window imaged as the frame is), handed to
+  ROIs need, each window imaged as the frame is; read on a canvas of the windows' rows where
+  ``measure`` takes the same sums there as on the frame), handed to
   :func:`~flickervideo.measure.measure` by :class:`SceneFrames`, a
   :class:`~flickervideo.io.frame_source.FrameSource` whose header attributes, channels and
   frame rate are those the render's EXR frames carry;
