@@ -390,5 +390,9 @@ def test_the_canvas_holds_the_windows_rows_only_where_sums_are_the_frames():
     assert src.canvas is not None and (src.canvas.height, src.canvas.width) == (557, 1920)
     assert [r.y for r in src.rois][:2] == [116 - 27, 116 - 27] and src.rois[0].x == chart.rois[0].x
     # led16 measured per plane: 4 x 2 regions cost more summed one by one than tables of its
-    # 38 x 96 canvas (rows 2-40) would, so measure would take tables there: whole frames
-    assert scene_frames(scene_from_dict(led16(), name="led16")).canvas is None
+    # 38 x 96 canvas (rows 2-40) would, so measure would take tables there: whole frames; its Y
+    # (2 regions) is summed directly on the canvas
+    small = scene_from_dict(led16(), name="led16")
+    assert scene_frames(small, channel="raw.e0").canvas is None
+    assert scene_frames(small).canvas == scene_frames(small, channel="Y").canvas
+    assert scene_frames(small).canvas.height == 38

@@ -353,30 +353,36 @@ def scene_frames(
     if not windowed:
         return SceneFrames(plan, truth, _plain(plan, truth), channel=channel, metrics=metrics)
     wplan = WindowedPlan.of(plan)
-    canvas = _canvas(plan, wplan.windows)
+    canvas = _canvas(plan, wplan.windows, channel)
     made = _windowed(wplan, truth, canvas)
     return SceneFrames(
         plan, truth, made, channel=channel, metrics=metrics, windows=wplan.windows, canvas=canvas
     )
 
 
-def _canvas(plan: RenderPlan, windows: tuple[Window, ...]) -> Canvas | None:
+def _canvas(plan: RenderPlan, windows: tuple[Window, ...], channel: str | None) -> Canvas | None:
     """The canvas of the windows' rows, when ``measure`` sums the ROIs there as on the frame.
 
     ``measure`` takes its means by direct sums of each region (the same numbers wherever the
     region lies, its shape and row stride kept) or by summed-area tables of the frame (whose
     rounding depends on the frame), by the frame's size
     (:func:`~flickervideo.metrics.roi.sums_directly`): the canvas, smaller than the frame, is
-    used when the direct sums are chosen on it, so on the frame too, even were every ROI
-    measured per CFA plane; None (whole frames) otherwise, or when it would not be smaller.
+    used when the direct sums are chosen on it, so on the frame too (counting every CFA plane
+    of every ROI on a mosaic channel, as ``measure`` measures them); None (whole frames)
+    otherwise, or when it would not be smaller.
     """
     imaging = plan.imaging
     th, tw = imaging.cfa.tile.shape if isinstance(imaging, PhysicalImaging) else (1, 1)
     canvas = canvas_of(windows, width=plan.shape[1], tile_rows=int(th))
     rois = plan.scene.rois
     area = sum(r.width * r.height for r in rois)
+    mosaic = isinstance(imaging, PhysicalImaging) and channel is not None and (
+        channel == "hdr" or channel.startswith("raw.")
+    )  # fmt: skip
     if canvas.height >= plan.shape[0]:
         return None
-    if not sums_directly(len(rois) * int(th * tw), area, canvas.height * canvas.width):
+    if not sums_directly(
+        len(rois) * int(th * tw if mosaic else 1), area, canvas.height * canvas.width
+    ):
         return None
     return canvas
