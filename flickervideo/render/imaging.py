@@ -36,7 +36,7 @@ from ..optics import channel_weights
 from ..scene.model import Scene
 from ..scene.spec import MergeSpec
 from ..sensor.cfa import CFA
-from ..sensor.noise import FixedPatterns, fixed_patterns, fixed_rng, frame_rng
+from ..sensor.noise import FixedPatterns, fixed_patterns, fixed_rng, frame_rng, window_rng
 from ..sensor.pixel import expose, linear_dn, linear_saturation, saturation_code, saturation_dn
 from .compose import compose
 
@@ -59,6 +59,18 @@ class Imaging(abc.ABC):
     scene: Scene
     unit: str
     signal_unit: str
+    #: The window this imaging makes (:mod:`~flickervideo.render.window`), None: whole frames.
+    window: int | None = None
+
+    def noise_rng(self, seed: int, k: int, e: int) -> np.random.Generator:
+        """The generator of frame ``k``'s temporal noise in exposure ``e``.
+
+        The whole frame's (:func:`~flickervideo.sensor.noise.frame_rng`), or, for a window of
+        a windowed render, the window's own (:func:`~flickervideo.sensor.noise.window_rng`).
+        """
+        if self.window is None:
+            return frame_rng(seed, k, e)
+        return window_rng(seed, k, e, self.window)
 
     @abc.abstractmethod
     def planes(self, plan: RenderPlan, k: int, h: Sequence[npt.NDArray[np.float64]]) -> Planes:
@@ -193,7 +205,7 @@ class _Sensor:
     """What the physical imaging computes once per run."""
 
     weights: npt.NDArray[np.float64]
-    fixed: tuple[FixedPatterns, ...]
+    fixed: tuple[FixedPatterns | None, ...]
     white_balance: dict[str, float] | None
     merge: MergeLevels
     tone: ToneMapping
@@ -203,8 +215,9 @@ class PhysicalImaging(Imaging):
     """A physical camera: the sensor stage per exposure, then the ISP.
 
     ``weights`` (S, K) are the channel weights of each source and CFA kind (e-/s per unit
-    level), ``fixed`` the fixed patterns of each exposure, ``white_balance`` the display gains
-    (None without R, G and B), ``merge`` and ``tone`` the ISP's parameters.
+    level), ``fixed`` the fixed patterns of each exposure (None without noise: the mean chain
+    uses none), ``white_balance`` the display gains (None without R, G and B), ``merge`` and
+    ``tone`` the ISP's parameters.
     """
 
     unit = "e"
@@ -248,7 +261,7 @@ class PhysicalImaging(Imaging):
                 exposure_s=cam.exposures_ms[e] / 1000.0,
                 params=params,
                 fixed=self.fixed[e],
-                rng=frame_rng(self.sensor.seed, k, e),
+                rng=self.noise_rng(self.sensor.seed, k, e),
             )
             out[f"raw.e{e}"] = dn
             linear.append(linear_dn(dn, params))
@@ -348,8 +361,8 @@ def physical_imaging(scene: Scene, names: tuple[str, ...]) -> PhysicalImaging:
     """The physical imaging of a scene whose visible sources are ``names`` (background first).
 
     Computes once per run: the channel weights (the camera equation through the CFA's filters
-    and QE), the fixed patterns of each exposure, the D65 white balance, and the ISP's merge
-    levels and tone mapping.
+    and QE), the fixed patterns of each exposure (with noise), the D65 white balance, and the
+    ISP's merge levels and tone mapping.
     """
     sensor = scene.sensor
     assert sensor is not None
@@ -367,8 +380,12 @@ def physical_imaging(scene: Scene, names: tuple[str, ...]) -> PhysicalImaging:
         f_number=scene.optics.f_number,
         transmittance=scene.optics.transmittance,
     )  # (S, K) e-/s per unit level
+    # without noise the pixel chain uses no fixed patterns (the mean chain): none are drawn,
+    # which saves a configuration of an HD sweep some 0.05 s an exposure
     fixed = tuple(
         fixed_patterns((cam.height, cam.width), params, fixed_rng(sensor.seed, e))
+        if params.noise
+        else None
         for e, params in enumerate(sensor.pixels)
     )
     gains = d65_gains(filters, kinds, sensor.qe)

@@ -9,7 +9,9 @@ the full-well clip) and several exposures are merged by
 
 The noise of frame k and exposure e draws from its own generator,
 :func:`~flickervideo.sensor.noise.frame_rng` (seed, k, e), as the physical render's does: a
-frame does not depend on the threads or on the order in which frames are made.
+frame does not depend on the threads or on the order in which frames are made (a window of a
+windowed render, :mod:`~flickervideo.render.window`, draws from its own,
+:func:`~flickervideo.sensor.noise.window_rng`).
 """
 
 from __future__ import annotations
@@ -24,7 +26,6 @@ import numpy.typing as npt
 from ..isp import to_display
 from ..isp.merge import paper_merge
 from ..scene.model import PaperSensor, Scene
-from ..sensor.noise import frame_rng
 from ..sensor.simple import clip_full_well, paper_exposure, scale
 from .compose import compose
 from .imaging import Imaging, Planes
@@ -117,7 +118,7 @@ class PaperImaging(Imaging):
         per = []
         for e in range(self.exposures):
             x = compose(plan, h[e]).astype(np.float64)
-            rng = None if p.noise is None else frame_rng(p.seed, k, e)
+            rng = None if p.noise is None else self.noise_rng(p.seed, k, e)
             per.append(paper_exposure(x, sensitivity=p.gains[e], full_well=p.full_wells_au[e],
                                       noise=p.noise, rng=rng))  # fmt: skip
         out: Planes = {}
