@@ -1,7 +1,8 @@
 """Campaign sweeps: the row form, the fast path against render + measure, the shipped sweeps.
 
-Sources: the per-configuration path is ``render`` then ``measure`` of each configuration's scene
-(:mod:`flickervideo.sweep.slow_series`), correct by definition; the fast path must give the
+Sources: the per-configuration path is what ``render`` then ``measure`` of each configuration's
+scene give (:mod:`flickervideo.sweep.scene_series`, held to that in
+``tests/test_scene_series.py`` and ``tests/test_one_camera.py``); the fast path must give the
 same rows (1e-12 on the exact truth, 1e-6 on what measure reads from float32 frames). The
 shipped sweeps' numbers are compared with the old sweep files' (the old form, run by the
 engine directly, as they were on main before they became campaigns).

@@ -3,7 +3,7 @@
 Exports :class:`CampaignSweep`, :func:`load_campaign_sweep`, :func:`campaign_sweep`,
 :func:`chunk_rows`, :func:`rows_ipc`, :data:`ROW_FORM` and :data:`OLD_FORM`. A campaign sweep
 builds each configuration's scene (the campaign's builder, with its checks) and evaluates
-:func:`~flickervideo.sweep.slow_series.measure_scene`: one row per (configuration, ROI[,
+:func:`~flickervideo.sweep.scene_series.measure_scene`: one row per (configuration, ROI[,
 plane]), ``config_id``, ``roi``, ``plane``, the swept keys by their dotted names, the measured
 series' statistics and metrics (the entries of ``metrics.json``'s ``rois``), ``fdi_x_dark``
 (FDI against the ROI's exact dark level, the old sweeps' FDI) and the exact truth
@@ -37,7 +37,7 @@ from ..errors import FlickerVideoError, ParameterError
 from ..metrics import Metric, MetricContext, get_metric
 from .fast import FastPath, fast_path, fast_rows
 from .load import shipped_sweep
-from .slow_series import measure_scene
+from .scene_series import measure_scene
 
 __all__ = [
     "OLD_FORM",
@@ -207,7 +207,7 @@ def config_rows(sweep: CampaignSweep, config_id: int) -> list[dict[str, Any]]:
     values = plan.values(config_id)
     names = [m for m in plan.render_metrics if m != "saturated"]
     rows = []
-    for item in measure_scene(scene, metrics=names):
+    for item in _items(measure_scene(scene, metrics=names)):
         ent, truth = item["entry"], item["truth"]
         row: dict[str, Any] = {"config_id": config_id, "roi": item["roi"], "plane": item["plane"]}
         row.update(values)
@@ -222,6 +222,26 @@ def config_rows(sweep: CampaignSweep, config_id: int) -> list[dict[str, Any]]:
         row.update((f"truth_{k}", truth.get(k)) for k in _TRUTH)
         rows.append(row)
     return rows
+
+
+def _items(result: Any) -> list[dict[str, Any]]:
+    """Each measured series of a :class:`~flickervideo.sweep.scene_series.SceneSeries`.
+
+    As a dict: its ROI and plane, the series over the measured frames, its metrics-table entry
+    and its ROI's ground-truth entry.
+    """
+    start = result.options.start_frame
+    truth = {e["name"]: e for e in result.truth}
+    return [
+        {
+            "roi": entry["roi"],
+            "plane": entry["plane"],
+            "series": np.asarray(result.series.mean[start:, j], dtype=np.float64),
+            "entry": entry,
+            "truth": truth.get(entry["roi"], {}),
+        }
+        for j, entry in enumerate(result.rois)
+    ]
 
 
 def chunk_rows(sweep: CampaignSweep | str, start: int, stop: int) -> list[dict[str, Any]]:
