@@ -238,7 +238,8 @@ def test_an_unknown_scene_name_suggests_the_nearest(command, tmp_path, monkeypat
         assert err == (
             "flickervideo: error: bandng_ac50: scene file not found, nor a shipped scene or "
             "sweep of that name; did you mean the shipped scene 'banding_ac50'? (`flickervideo "
-            "scenes` lists the shipped scenes; shipped sweeps: hdr_merge, lfm_map, p2020)\n"
+            "scenes` lists the shipped scenes; shipped sweeps: hdr_merge, lfm_map, lfm_physical, "
+            "p2020)\n"
         )
     else:
         assert err == (

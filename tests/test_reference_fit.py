@@ -40,6 +40,7 @@ Where the numbers come from:
 
 from __future__ import annotations
 
+import copy
 import html
 import json
 import re
@@ -51,6 +52,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from _old_sweeps import OLD
 
 from flickervideo.dataset import load_dataset
 from flickervideo.dataset.task import index_rows
@@ -86,7 +88,6 @@ from tests._cli import run_cli
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 SCENES = Path(str(resources.files("flickervideo") / "scenes"))
-SWEEPS = Path(str(resources.files("flickervideo") / "sweeps"))
 HOW = ("measure.reference_off_frames", "measure.reference_off_roi",
        "--reference-off-frames A:B", "--reference-off-roi NAME")  # fmt: skip
 
@@ -566,7 +567,7 @@ def test_led_patch_config_5_is_defined_against_its_off_patch(tmp_path):
 
 
 def test_hdr_merge_vanishing_lamp_keeps_fdi_zero(tmp_path):
-    data = yaml.safe_load((SWEEPS / "hdr_merge.yaml").read_text(encoding="utf-8"))
+    data = copy.deepcopy(OLD["hdr_merge"])  # the engine's form of the shipped sweep
     data["axes"] = {"pixel.hdr.exposures[1].exposure_ms": [0.02, 0.5],
                     "light.frequency_hz": [60.0]}  # fmt: skip
     folder = run_sweep(sweep_from_dict(data), tmp_path / "s", workers=1, report=write_report).folder
