@@ -6,8 +6,9 @@ split pixel, companding, blur), a campaign of three axes is run twice from its f
 and as ``flickervideo dataset`` (each configuration rendered whole, EXR). Each render is then
 measured by ``flickervideo measure``'s own functions, and every (configuration, ROI[, plane])
 row of the sweep must equal that measurement: 1e-6 relative on what is read from float32 EXR
-frames, 1e-12 on the exact truth (run.json's ground truth). Noise is off here (its statistics
-are compared in distribution in ``tests/test_scene_series.py``).
+frames, 1e-12 on the exact truth (run.json's ground truth), with noise off. With noise on, the
+ROI means of 200 configurations that differ only by their noise must agree in distribution
+between the two (a two-sample KS test with its power check).
 """
 
 from __future__ import annotations
@@ -150,3 +151,38 @@ def test_a_sweep_row_is_the_measurement_of_the_render(name, tmp_path):
                     _close(row[f"truth_{key}"], truth[e["roi"]][key], 1e-12, f"{where} {key}")
                     checked += 1
     assert checked >= n * 4
+
+
+def _campaign_rows(path: Path, out: Path) -> list[float]:
+    rc, _, err = run_cli(["sweep", str(path), "-o", str(out), "--workers", "1", "-q"])
+    assert rc == 0, err
+    rows = pq.read_table(out / "results").to_pylist()
+    return [r["x_mean"] for r in sorted(rows, key=lambda r: r["config_id"]) if r["roi"] == "lamp"]
+
+
+def test_noisy_sweep_rows_agree_in_distribution_with_the_renders(tmp_path):
+    """200 configurations that differ only by their noise (the noisy paper pixel of
+    ``paper_hdr``): a sweep draws each window's noise from its own keyed streams, a dataset's
+    render the frame's, so the draws differ; their ROI means must share one distribution
+    (two-sample KS, scipy), and the same test must tell a lamp 2 % brighter (its power)."""
+    from scipy.stats import ks_2samp
+
+    n = 200
+    same = {"lights[name=lamp].source.phase_deg": [0] * n}
+    base = {"scene": "paper_hdr", "frames": 2, "formats": ["exr"], "seed": 5}
+    path = tmp_path / "noisy.yaml"
+    path.write_text(yaml.safe_dump(base | {"name": "noisy", "axes": same}), encoding="utf-8")
+    brighter = tmp_path / "brighter.yaml"
+    axes = same | {"lights[name=lamp].source.contrast": [5.0 * 1.02]}  # the scene's 5.0 + 2 %
+    brighter.write_text(yaml.safe_dump(base | {"name": "bright", "axes": axes}), encoding="utf-8")
+    swept = _campaign_rows(path, tmp_path / "sweep")
+    bright = _campaign_rows(brighter, tmp_path / "bright")
+    rc, _, err = run_cli(["dataset", str(path), "-o", str(tmp_path / "d"), "--workers", "1", "-q"])
+    assert rc == 0, err
+    rendered = []
+    for cid in range(n):
+        src, rois, opts = open_measurement(tmp_path / "d" / "renders" / f"{cid:06d}")
+        rendered += [e["mean"] for e in measure(src, rois, opts).rois if e["roi"] == "lamp"]
+    assert len(swept) == len(rendered) == n and len(set(swept)) == n  # every one its own draw
+    assert ks_2samp(swept, rendered).pvalue > 0.01
+    assert ks_2samp(bright, rendered).pvalue < 1e-6
