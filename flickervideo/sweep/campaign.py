@@ -1,8 +1,9 @@
 """A sweep over a campaign file: per configuration and ROI, the series statistics and metrics.
 
 Exports :class:`CampaignSweep`, :func:`load_campaign_sweep`, :func:`campaign_sweep`,
-:func:`chunk_rows`, :func:`rows_ipc`, :data:`ROW_FORM` and :data:`OLD_FORM`. A campaign sweep
-builds each configuration's scene (the campaign's builder, with its checks) and evaluates
+:func:`chunk_rows`, :func:`chunk_table`, :func:`rows_ipc`, :func:`rows_table`, :data:`ROW_FORM`
+and :data:`OLD_FORM`. A campaign sweep builds each configuration's scene (the campaign's
+builder, with its checks) and evaluates
 :func:`~flickervideo.sweep.scene_series.measure_scene`: one row per (configuration, ROI[,
 plane]), ``config_id``, ``roi``, ``plane``, the swept keys by their dotted names, the measured
 series' statistics and metrics (the entries of ``metrics.json``'s ``rois``), ``fdi_x_dark``
@@ -35,7 +36,7 @@ from ..campaign.plan import CampaignPlan, plan_of_payload, plan_payload
 from ..config.yaml import read_yaml
 from ..errors import FlickerVideoError, ParameterError
 from ..metrics import Metric, MetricContext, get_metric
-from .fast import FastPath, fast_path, fast_rows
+from .fast import FastPath, fast_columns, fast_path, fast_python, fast_rows
 from .load import shipped_sweep
 from .scene_series import measure_scene
 
@@ -46,6 +47,7 @@ __all__ = [
     "campaign_record",
     "campaign_sweep",
     "chunk_rows",
+    "chunk_table",
     "load_campaign_sweep",
     "rows_ipc",
     "rows_table",
@@ -59,7 +61,8 @@ OLD_FORM = (
     "see README 'Sweeps' and flickervideo/sweeps/p2020.yaml"
 )
 #: The columns of every row after the swept keys, in order (then the plug-ins' outputs, then
-#: ``fdi_x_dark`` and the truth).
+#: ``fdi_x_dark`` and the truth); ``dominant_frequency_hz`` only where the campaign's
+#: ``metrics`` name ``dominant_frequency`` (its FFT is the costliest metric of a fast chunk).
 ROW_FORM = ("x_mean", "x_min", "x_max", "fmi", "fdi", "mmp", "x_ref_off", "x_ref_on",
             "saturated", "dominant_frequency_hz")  # fmt: skip
 _TRUTH = ("mean_au", "min_au", "max_au", "fmi", "mmp")
@@ -205,14 +208,17 @@ def config_rows(sweep: CampaignSweep, config_id: int) -> list[dict[str, Any]]:
     plan = sweep.plan
     scene = plan.config_scene(config_id)
     values = plan.values(config_id)
-    names = [m for m in plan.render_metrics if m != "saturated"]
+    # measure always gives saturation and the dominant frequency (the row keeps the latter
+    # where the metrics name it): asked again, it would give the output twice
+    names = [m for m in plan.render_metrics if m not in ("saturated", "dominant_frequency")]
+    own = _own_columns(plan)
     rows = []
     for item in _items(measure_scene(scene, metrics=names)):
         ent, truth = item["entry"], item["truth"]
         row: dict[str, Any] = {"config_id": config_id, "roi": item["roi"], "plane": item["plane"]}
         row.update(values)
         row.update(x_mean=ent["mean"], x_min=ent["min"], x_max=ent["max"])
-        row.update((k, ent.get(k)) for k in ROW_FORM[3:])
+        row.update((k, ent.get(k)) for k in ROW_FORM[3:] if k in own)
         if row["saturated"] is None and _cannot_clip(scene):  # measure cannot tell: the model can
             row["saturated"] = False
         for k, v in ent.items():  # the plug-ins' outputs; a mapping flattened (key.sub)
@@ -222,6 +228,12 @@ def config_rows(sweep: CampaignSweep, config_id: int) -> list[dict[str, Any]]:
         row.update((f"truth_{k}", truth.get(k)) for k in _TRUTH)
         rows.append(row)
     return rows
+
+
+def _own_columns(plan: CampaignPlan) -> tuple[str, ...]:
+    """The row form's own columns: ``dominant_frequency_hz`` only where the metrics name it."""
+    asked = "dominant_frequency" in plan.metrics
+    return ROW_FORM if asked else tuple(k for k in ROW_FORM if k != "dominant_frequency_hz")
 
 
 def _items(result: Any) -> list[dict[str, Any]]:
@@ -244,14 +256,18 @@ def _items(result: Any) -> list[dict[str, Any]]:
     ]
 
 
-def chunk_rows(sweep: CampaignSweep | str, start: int, stop: int) -> list[dict[str, Any]]:
-    """The rows of configurations ``start .. stop - 1`` (a worker passes the payload)."""
-    if isinstance(sweep, str):
-        sweep = _of_payload(sweep)
+def _check_range(sweep: CampaignSweep, start: int, stop: int) -> None:
     if not 0 <= start <= stop <= sweep.n:
         raise ParameterError(
             f"configurations {start} .. {stop - 1} are not within the sweep's 0 .. {sweep.n - 1}"
         )
+
+
+def chunk_rows(sweep: CampaignSweep | str, start: int, stop: int) -> list[dict[str, Any]]:
+    """The rows of configurations ``start .. stop - 1`` (a worker passes the payload)."""
+    if isinstance(sweep, str):
+        sweep = _of_payload(sweep)
+    _check_range(sweep, start, stop)
     if sweep.fast is not None:
         return fast_rows(sweep.fast, sweep.plan, start, stop)
     return [row for i in range(start, stop) for row in config_rows(sweep, i)]
@@ -266,22 +282,63 @@ def rows_table(rows: list[dict[str, Any]], sweep: CampaignSweep) -> Any:
     import pyarrow as pa  # heavy: loaded on first use
 
     names = list(dict.fromkeys(k for r in rows for k in r))
-    strings = {"roi", "plane"}
-    strings |= {p for p, a in zip(sweep.space.paths, _kinds(sweep), strict=True) if a == "str"}
-    columns = {}
-    for name in names:
-        values = [r.get(name) for r in rows]
-        if name == "config_id":
-            columns[name] = pa.array(values, type=pa.int64())
-        elif name in strings:
-            columns[name] = pa.array(values, type=pa.string())
-        elif any(isinstance(v, bool) for v in values):
-            columns[name] = pa.array(values, type=pa.bool_())
-        else:
-            columns[name] = pa.array(
-                [None if v is None else float(v) for v in values], type=pa.float64()
-            )
-    return pa.table(columns)
+    strings = _strings(sweep)
+    return pa.table({k: _list_column(k, [r.get(k) for r in rows], strings) for k in names})
+
+
+def _strings(sweep: CampaignSweep) -> set[str]:
+    """The string columns: ``roi``, ``plane`` and the name-valued axes."""
+    kinds = zip(sweep.space.paths, _kinds(sweep), strict=True)
+    return {"roi", "plane"} | {p for p, a in kinds if a == "str"}
+
+
+def _list_column(name: str, values: list[Any], strings: set[str]) -> Any:
+    """One column of Python values as Arrow, with the type :func:`rows_table` gives it."""
+    import pyarrow as pa
+
+    if name == "config_id":
+        return pa.array(values, type=pa.int64())
+    if name in strings:
+        return pa.array(values, type=pa.string())
+    if any(isinstance(v, bool) for v in values):
+        return pa.array(values, type=pa.bool_())
+    return pa.array([None if v is None else float(v) for v in values], type=pa.float64())
+
+
+def _array_column(name: str, v: np.ndarray, nullable: bool, strings: set[str]) -> Any:
+    """One numpy column as Arrow, typed as :func:`rows_table` types its Python values.
+
+    Numbers and flags go to Arrow as arrays (a nullable float column's non-finite values as
+    null, by a mask); anything else as the Python values it holds.
+    """
+    import pyarrow as pa
+
+    if name in strings or v.dtype.kind not in "biuf" or name == "config_id":
+        return _list_column(name, fast_python(v, nullable), strings)
+    if v.dtype.kind == "b":
+        return pa.array(v, type=pa.bool_())
+    v = v.astype(np.float64, copy=False)
+    return pa.array(v, type=pa.float64(), mask=~np.isfinite(v) if nullable else None)
+
+
+def chunk_table(sweep: CampaignSweep | str, start: int, stop: int) -> Any:
+    """The rows of configurations ``start .. stop - 1`` as an Arrow table.
+
+    The table :func:`rows_table` makes of :func:`chunk_rows`; the fast path builds it from its
+    columns (numpy arrays), never from row dicts.
+    """
+    if isinstance(sweep, str):
+        sweep = _of_payload(sweep)
+    if sweep.fast is None:
+        return rows_table(chunk_rows(sweep, start, stop), sweep)
+    import pyarrow as pa
+
+    _check_range(sweep, start, stop)
+    got = fast_columns(sweep.fast, sweep.plan, start, stop)
+    strings = _strings(sweep)
+    return pa.table(
+        {k: _array_column(k, v, k in got.nullable, strings) for k, v in got.columns.items()}
+    )
 
 
 def _kinds(sweep: CampaignSweep) -> list[str]:
@@ -318,7 +375,7 @@ def rows_ipc(payload: str, start: int, stop: int) -> bytes:
     import pyarrow as pa
 
     sweep = _of_payload(payload)
-    table = rows_table(chunk_rows(sweep, start, stop), sweep)
+    table = chunk_table(sweep, start, stop)
     sink = pa.BufferOutputStream()
     with pa.ipc.new_stream(sink, table.schema) as writer:
         writer.write_table(table)

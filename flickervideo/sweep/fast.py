@@ -37,7 +37,7 @@ from ..scene import Scene
 from .engine import BATCH, SweepPlan, _evaluate_batch, _groups, plan_sweep
 from .spec import SweepFile
 
-__all__ = ["FastPath", "fast_path", "fast_rows"]
+__all__ = ["FastColumns", "FastPath", "fast_columns", "fast_path", "fast_python", "fast_rows"]
 
 _CAMERA = {"fps", "exposure_ms", "start_ms", "line_time_us"}
 _SENSOR = {"sensitivity": "sensitivity", "full_well_au": "full_well"}
@@ -160,7 +160,9 @@ def _sweep_data(scene: Scene, light: int, rows: tuple[int, int]) -> dict[str, An
                    **({} if scene.hdr is not None else {"exposure_ms": cam.exposure_ms})},
         "pixel": pixel,
         "axes": {"camera.start_ms": [cam.start_ms]},  # one point: the values come per chunk
-        "metrics": ["fmi", "fdi", "mmp", "saturated", "dominant_frequency"],
+        # no dominant_frequency (its rfft was half the chunk's time): where the campaign names
+        # it, it is one of the further metrics, evaluated on the series as measure does
+        "metrics": ["fmi", "fdi", "mmp", "saturated"],
         "measure": {"threshold": r["measure"]["threshold"], "delta": r["measure"]["delta"],
                     "references": ["segment_mean"]},
     }  # fmt: skip
@@ -220,65 +222,93 @@ def _measured(
     return evaluate_metrics(metrics, x.T, ctx)
 
 
-def _none_nan(v: npt.NDArray[Any]) -> list[Any]:
-    """A column as Python values with NaN as None (the measure path's null)."""
-    if v.dtype.kind == "f":
-        return [None if not math.isfinite(x) else float(x) for x in v]
-    return v.tolist()
+@dataclass(frozen=True)
+class FastColumns:
+    """A chunk's rows as columns (row ``i * len(rois) + r``: configuration ``i``, ROI ``r``).
 
-
-def fast_rows(fast: FastPath, plan: CampaignPlan, start: int, stop: int) -> list[dict[str, Any]]:
-    """The rows of configurations ``start .. stop - 1`` by the engine, in the row form.
-
-    The further metrics' outputs (the engine's columns beyond its own) are copied as they are.
+    ``nullable``: the float columns whose non-finite values are null (the measured and exact
+    values, as measure writes null for an undefined metric); the swept values are as given.
     """
-    values = plan.space.values(start, stop)
-    ids = np.arange(start, stop, dtype=np.int64)
+
+    columns: dict[str, npt.NDArray[Any]]
+    nullable: frozenset[str]
+
+    def rows(self) -> list[dict[str, Any]]:
+        """The rows as dicts of Python values (NaN and infinities as None where nullable)."""
+        lists = {k: fast_python(v, k in self.nullable) for k, v in self.columns.items()}
+        return [dict(zip(lists, row, strict=True)) for row in zip(*lists.values(), strict=True)]
+
+
+def fast_python(v: npt.NDArray[Any], nullable: bool) -> list[Any]:
+    """A column as Python values; a nullable float column with non-finite values as None."""
+    if nullable and v.dtype.kind == "f":
+        return [None if not math.isfinite(x) else x for x in v.tolist()]
+    return [plain(x) for x in v] if v.dtype.kind == "O" else v.tolist()
+
+
+def _engine_columns(
+    fast: FastPath, plan: CampaignPlan, values: dict[str, Any], ids: npt.NDArray[np.int64]
+) -> list[dict[str, npt.NDArray[Any]]]:
+    """Per ROI, the engine's columns and the further metrics' outputs over the chunk."""
+    n = len(ids)
     per_roi = []
     for plan_r, paths in zip(fast.plans, fast.paths, strict=True):
         sub = {p: values[c] for c, p in zip(plan.space.paths, paths, strict=True) if p}
         cols: dict[str, npt.NDArray[Any]] = {}
-        for group in _groups(sub, stop - start):
+        for group in _groups(sub, n):
             for lo in range(0, group.size, BATCH):
                 sel = group[lo : lo + BATCH]
                 x, got = _evaluate_batch(plan_r, {p: v[sel] for p, v in sub.items()}, ids[sel])
                 fps = sub["camera.fps"][sel] if "camera.fps" in sub else plan_r.sweep.camera.fps
                 got.update(_measured(fast.metrics, x, plan_r, fps))
                 for k, v in got.items():
-                    col = cols.setdefault(k, np.empty(stop - start, dtype=np.asarray(v).dtype))
+                    col = cols.setdefault(k, np.empty(n, dtype=np.asarray(v).dtype))
                     col[sel] = v
         per_roi.append(cols)
-    extra = tuple(k for k in per_roi[0] if k not in _ENGINE) if per_roi else ()
-    head = [("config_id", ids.tolist())]
-    head += [(p, [plain(v) for v in values[p]]) for p in plan.space.paths]
-    tables = [
-        _columns(cols, extra, name, head) for name, cols in zip(fast.rois, per_roi, strict=True)
-    ]
-    n = stop - start
-    return [dict(zip(t.keys(), row, strict=True)) for i in range(n) for t in tables
-            for row in [[c[i] for c in t.values()]]]  # fmt: skip
+    return per_roi
 
 
-def _columns(
-    cols: dict[str, npt.NDArray[Any]],
-    extra: tuple[str, ...],
-    roi: str,
-    head: list[tuple[str, list[Any]]],
-) -> dict[str, list[Any]]:
-    """One ROI's columns in the row form, as Python values (NaN as None)."""
-    n = len(head[0][1])
-    v = {k: _none_nan(c) for k, c in cols.items()}
-    none = [None] * n
-    out = dict(head[:1])
-    out |= {"roi": [roi] * n, "plane": none}
-    out |= dict(head[1:])
-    out |= {"x_mean": v["x_mean"], "x_min": v["x_min"], "x_max": v["x_max"], "fmi": v["fmi"],
-            "fdi": none, "mmp": v["mmp_segment_mean"], "x_ref_off": none,
-            "x_ref_on": v["x_ref_segment_mean"],
-            "saturated": [bool(b) for b in cols["saturated"]],
-            "dominant_frequency_hz": v["dominant_frequency"]}  # fmt: skip
-    out |= {k: v[k] for k in extra}
-    out |= {"fdi_x_dark": v["fdi"], "truth_mean_au": v["x_mean"], "truth_min_au": v["x_min"],
-            "truth_max_au": v["x_max"], "truth_fmi": v["fmi"],
-            "truth_mmp": v["mmp_segment_mean"]}  # fmt: skip
-    return out
+def fast_columns(fast: FastPath, plan: CampaignPlan, start: int, stop: int) -> FastColumns:
+    """The rows of configurations ``start .. stop - 1`` by the engine, as columns.
+
+    The row form's columns in its order; the further metrics' outputs (the engine's columns
+    beyond its own) are copied as they are. ``dominant_frequency_hz`` only where the campaign
+    names ``dominant_frequency`` (one of its further metrics).
+    """
+    values = plan.space.values(start, stop)
+    ids = np.arange(start, stop, dtype=np.int64)
+    per_roi = _engine_columns(fast, plan, values, ids)
+    r = len(fast.rois)
+
+    def each(get: Any) -> npt.NDArray[Any]:  # row i * r + j: ROI j of configuration i
+        return np.stack([get(c) for c in per_roi], axis=1).reshape(-1)
+
+    nan = np.full(len(ids) * r, np.nan)
+    out: dict[str, npt.NDArray[Any]] = {
+        "config_id": np.repeat(ids, r),
+        "roi": np.tile(np.array(fast.rois, dtype=object), len(ids)),
+        "plane": np.full(len(ids) * r, None, dtype=object),
+    }
+    out |= {p: np.repeat(values[p], r) for p in plan.space.paths}
+    own = {"x_mean": "x_mean", "x_min": "x_min", "x_max": "x_max", "fmi": "fmi", "fdi": None,
+           "mmp": "mmp_segment_mean", "x_ref_off": None, "x_ref_on": "x_ref_segment_mean",
+           "saturated": "saturated", "dominant_frequency_hz": "dominant_frequency"}  # fmt: skip
+    first = per_roi[0] if per_roi else {}
+    for k, src in own.items():
+        if src is None:
+            out[k] = nan
+        elif src in first:
+            out[k] = each(lambda c, s=src: c[s])
+    out["saturated"] = out["saturated"].astype(bool)
+    out |= {k: each(lambda c, s=k: c[s]) for k in first if k not in _ENGINE}
+    truth = {"fdi_x_dark": "fdi", "truth_mean_au": "x_mean", "truth_min_au": "x_min",
+             "truth_max_au": "x_max", "truth_fmi": "fmi",
+             "truth_mmp": "mmp_segment_mean"}  # fmt: skip
+    out |= {k: each(lambda c, s=s: c[s]) for k, s in truth.items()}
+    measured = set(own) | set(truth) | {k for k in first if k not in _ENGINE}
+    return FastColumns(out, frozenset(measured))
+
+
+def fast_rows(fast: FastPath, plan: CampaignPlan, start: int, stop: int) -> list[dict[str, Any]]:
+    """The rows of configurations ``start .. stop - 1`` by the engine, in the row form."""
+    return fast_columns(fast, plan, start, stop).rows()

@@ -34,7 +34,7 @@ import numpy as np
 from ..errors import InputError, ParameterError
 from ..io.outdir import OutputKind, check_target, no_space, reserve
 from ..io.provenance import provenance
-from .campaign import CampaignSweep, campaign_record, chunk_rows, rows_ipc, rows_table
+from .campaign import CampaignSweep, campaign_record, chunk_table, rows_ipc
 from .clock import RunTiming
 from .cluster import (
     Chunk,
@@ -182,7 +182,7 @@ def _start(
 def _in_process(plan: AnyPlan, chunks: Sequence[Chunk]) -> Iterator[tuple[int, int, Any]]:
     for i, s, e in chunks:
         if isinstance(plan, CampaignSweep):
-            yield i, e - s, rows_table(chunk_rows(plan, s, e), plan)
+            yield i, e - s, chunk_table(plan, s, e)
         else:
             yield i, e - s, _table(evaluate_chunk(plan, s, e).columns)
 
