@@ -18,7 +18,7 @@ Memory target: <= 1 GB for every command, whatever the campaign's size. One run 
 back on the same machine (shared machines are noisy: rerun to see the spread).
 
 Usage: python benchmarks/bench_campaign.py [--workers 2] [--physical-n 40] [--skip-paper]
-       [--keep DIR]
+       [--skip-physical] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -131,6 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--physical-n", type=int, default=40)
     ap.add_argument("--dataset-n", type=int, default=4)
     ap.add_argument("--skip-paper", action="store_true")
+    ap.add_argument("--skip-physical", action="store_true", help="the paper grid alone")
     ap.add_argument("--keep", help="keep the outputs in this folder")
     args = ap.parse_args(argv)
     fv = [sys.executable, "-m", "flickervideo"]
@@ -138,8 +139,9 @@ def main(argv: list[str] | None = None) -> int:
     if not args.skip_paper:
         runs.append(("paper", paper_campaign(), 10**6))
     n = 2 * max(1, args.physical_n // 2)
-    runs.append(("physical", physical_campaign(n, noise=False), n))
-    runs.append(("physical_noise", physical_campaign(n, noise=True), n))
+    if not args.skip_physical:
+        runs.append(("physical", physical_campaign(n, noise=False), n))
+        runs.append(("physical_noise", physical_campaign(n, noise=True), n))
     with work_folder(args.keep, "bench-campaign-") as work:
         results = {}
         for label, campaign, count in runs:
@@ -155,6 +157,8 @@ def main(argv: list[str] | None = None) -> int:
                   f"{verdict(TARGETS[label], rate)}), peak {r['peak_mb']:6.0f} MB "
                   f"({verdict(r['peak_mb'], TARGET_MB)})")  # fmt: skip
             print(f"{'':15s} {r['line']}")
+        if args.skip_physical:
+            return 0
         small = physical_campaign(args.dataset_n, noise=False)
         path = Path(work) / "dataset.yaml"
         path.write_text(yaml.safe_dump(small), encoding="utf-8")

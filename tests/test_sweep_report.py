@@ -264,14 +264,30 @@ def _drawn(plan, folder):
 
 
 def _panels(fig):
-    """A map's panels: the axes that hold a QuadMesh (not the colour bar)."""
+    """A map's panels: the axes that hold its cells (not the colour bar).
+
+    The cells are an image where both axes are linear and even, else a QuadMesh.
+    """
     from matplotlib.collections import QuadMesh
 
     return [
         ax
         for ax in fig.axes
-        if ax.get_label() != "<colorbar>" and any(isinstance(c, QuadMesh) for c in ax.collections)
+        if ax.get_label() != "<colorbar>"
+        and (ax.images or any(isinstance(c, QuadMesh) for c in ax.collections))
     ]
+
+
+def _cell_span(ax):
+    """The (x0, x1), (y0, y1) the panel's cells cover: the image's extent or the mesh's corners."""
+    if ax.images:
+        x0, x1, y0, y1 = ax.images[0].get_extent()
+        return (x0, x1), (y0, y1)
+    coords = ax.collections[0].get_coordinates()
+    return (coords[..., 0].min(), coords[..., 0].max()), (
+        coords[..., 1].min(),
+        coords[..., 1].max(),
+    )
 
 
 def _digits(text):
@@ -349,9 +365,10 @@ def test_even_axes_are_continuous_over_exactly_their_cells(tmp_path):
         for ax in _panels(fig):
             np.testing.assert_allclose(ax.get_xlim(), span[x], rtol=1e-12)
             np.testing.assert_allclose(ax.get_ylim(), span[y], rtol=1e-12)
-            coords = ax.collections[0].get_coordinates()  # the cells' corners
-            assert (coords[..., 0].min(), coords[..., 0].max()) == ax.get_xlim()
-            assert (coords[..., 1].min(), coords[..., 1].max()) == ax.get_ylim()
+            xs, ys = _cell_span(ax)  # the cells' corners
+            assert xs == ax.get_xlim() and ys == ax.get_ylim()
+            # a log axis needs the mesh; linear, even axes are drawn as an image
+            assert bool(ax.images) == ("light.frequency_hz" not in (x, y))
             assert ax.get_xscale() == ("log" if x == "light.frequency_hz" else "linear")
             assert ax.get_yscale() == ("log" if y == "light.frequency_hz" else "linear")
 

@@ -95,6 +95,34 @@ def _map_axes(ax: Any, grid: PairGrid) -> None:
         ax.set_ylim(float(grid.y_edges[0]), float(grid.y_edges[-1]))
 
 
+#: A heat map's margins, inches: left (y ticks and label), right (colour bar), bottom (x ticks,
+#: turned ones, label), top (titles), between panels. Fixed: a layout engine measuring every
+#: text of 18 figures was a third of a 10^6 sweep's report.
+_LEFT, _RIGHT, _BOTTOM, _TOP, _GAP, _BAR = 1.0, 1.05, 0.95, 0.6, 0.2, 0.15
+
+
+def _even(edges: npt.NDArray[np.float64]) -> bool:
+    """Whether cell edges are evenly spaced (an image then draws the cells exactly)."""
+    d = np.diff(edges)
+    return bool(np.allclose(d, d[0], rtol=1e-9, atol=0.0))
+
+
+def _cells(ax: Any, grid: PairGrid, data: npt.NDArray[np.float64], lo: float, hi: float) -> Any:
+    """One panel's cells: an image where both axes are linear and even, else a mesh.
+
+    An image draws 10^5 cells in a fraction of a mesh's time; a log axis needs the mesh.
+    """
+    style = {"vmin": lo, "vmax": hi, "cmap": "viridis"}
+    linear = grid.x_scale == grid.y_scale == "linear"
+    if not (linear and _even(grid.x_edges) and _even(grid.y_edges)):
+        return ax.pcolormesh(grid.x_edges, grid.y_edges, data, shading="flat", **style)
+    box = (grid.x_edges[0], grid.x_edges[-1], grid.y_edges[0], grid.y_edges[-1])
+    # nearest: a cell is one colour, never blended with its neighbours (a smoothing filter
+    # would smear a categorical axis' cells); more cells than pixels are sampled, as a mesh is
+    return ax.imshow(data, extent=tuple(float(e) for e in box), origin="lower", aspect="auto",
+                     interpolation="nearest", **style)  # fmt: skip
+
+
 def map_figure(grid: PairGrid, metric: str, reduced: str | None) -> Any:
     """Three panels (min, mean, max over ``reduced``: what each cell spans), or one."""
     from matplotlib.figure import Figure
@@ -104,19 +132,24 @@ def map_figure(grid: PairGrid, metric: str, reduced: str | None) -> Any:
     else:
         stats = (("minimum", grid.minimum), ("mean", grid.mean), ("maximum", grid.maximum))
         panels = [(f"{name} {reduced}", data) for name, data in stats]
-    fig = Figure(figsize=(4.4 * len(panels) + 1, 4.2), layout="constrained")
+    width, height = 4.4 * len(panels) + 1, 4.2
+    fig = Figure(figsize=(width, height))
+    panel = (width - _LEFT - _RIGHT - _GAP * (len(panels) - 1)) / len(panels)
+    fig.subplots_adjust(left=_LEFT / width, right=1 - _RIGHT / width, bottom=_BOTTOM / height,
+                        top=1 - _TOP / height, wspace=_GAP / panel)  # fmt: skip
     axes = np.atleast_1d(fig.subplots(1, len(panels), sharey=True))
     lo = np.nanmin(grid.minimum) if np.isfinite(grid.minimum).any() else 0.0
     hi = np.nanmax(grid.maximum) if np.isfinite(grid.maximum).any() else 1.0
     for ax, (name, data) in zip(axes, panels, strict=True):
-        top = hi if hi > lo else lo + 1
-        mesh = ax.pcolormesh(grid.x_edges, grid.y_edges, data, vmin=lo, vmax=top,
-                             cmap="viridis", shading="flat")  # fmt: skip
+        cells = _cells(ax, grid, data, float(lo), float(hi if hi > lo else lo + 1))
         _map_axes(ax, grid)
         ax.set_title(name, fontsize="small")
         ax.set_xlabel(grid.x)
     axes[0].set_ylabel(grid.y)
-    fig.colorbar(mesh, ax=axes, label=metric)
+    left = 1 - (_RIGHT - 0.15) / width
+    bar = fig.add_axes((left, _BOTTOM / height, _BAR / width, 1 - (_BOTTOM + _TOP) / height),
+                       label="<colorbar>")  # fmt: skip
+    fig.colorbar(cells, cax=bar, label=metric)
     fig.suptitle(f"{metric} over {grid.x} and {grid.y}", fontsize="medium")
     return fig
 
