@@ -228,12 +228,13 @@ def pair_grid(plan: SweepPlan, results: Path, metric: str, x: str, y: str) -> Pa
         v = batch[metric].astype(np.float64)
         ok = np.isfinite(v)
         # flat cell indices: numpy's ufunc.at is some ten times faster on 1-D indices, and adds
-        # in the rows' order as on (row, column) pairs (the same sums, bit for bit)
+        # in the rows' order as on (row, column) pairs (the same sums, bit for bit); the counts
+        # are whole numbers, exact in any order
         cell, v = (iy * shape[1] + ix)[ok], v[ok]
         np.minimum.at(lo.reshape(-1), cell, v)
         np.maximum.at(hi.reshape(-1), cell, v)
         np.add.at(total.reshape(-1), cell, v)
-        np.add.at(count.reshape(-1), cell, 1)
+        count += np.bincount(cell, minlength=count.size).reshape(shape)  # add.at(.., 1): slow
     assert lo is not None and hi is not None and total is not None and count is not None
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.where(count > 0, total / np.maximum(count, 1), np.nan)

@@ -20,7 +20,7 @@ from typing import Any
 from ..metrics import get_metric
 from .campaign import CampaignSweep
 from .clock import RunTiming
-from .report import Contents, _metrics_table, _test_section, report_contents
+from .report import Contents, _metrics_table, _test_section, draw_figures, report_contents
 
 __all__ = ["MAX_ROIS", "write_campaign_report"]
 
@@ -148,11 +148,7 @@ def write_campaign_report(
         if progress is not None:
             progress(0)
         for roi, c, empty in zip(shown, contents, empties, strict=True):
-            for name, draw in c.figures:
-                draw().savefig(figures / name, dpi=100)
-                written.append(f"figures/{name}")
-                if progress is not None:
-                    progress(1)
+            written += draw_figures(c.figures, figures, progress)
             sections += [f"## ROI {roi}\n", *_metrics_table(c), *_empty_line(empty)]
             for items in c.tests:
                 sections += _test_section(view, items)  # type: ignore[arg-type]

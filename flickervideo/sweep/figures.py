@@ -123,8 +123,13 @@ def _cells(ax: Any, grid: PairGrid, data: npt.NDArray[np.float64], lo: float, hi
                      interpolation="nearest", **style)  # fmt: skip
 
 
-def map_figure(grid: PairGrid, metric: str, reduced: str | None) -> Any:
-    """Three panels (min, mean, max over ``reduced``: what each cell spans), or one."""
+def map_figure(grid: PairGrid, metric: str, reduced: str | None, *, reuse: Any = None) -> Any:
+    """Three panels (min, mean, max over ``reduced``: what each cell spans), or one.
+
+    ``reuse``: the figure last drawn; a map over the same axes is drawn into it (its panels,
+    ticks and colour bar kept, the cells, range and labels replaced), which saves most of a
+    figure's making. Anything else draws a new figure.
+    """
     from matplotlib.figure import Figure
 
     if reduced is None:
@@ -132,25 +137,40 @@ def map_figure(grid: PairGrid, metric: str, reduced: str | None) -> Any:
     else:
         stats = (("minimum", grid.minimum), ("mean", grid.mean), ("maximum", grid.maximum))
         panels = [(f"{name} {reduced}", data) for name, data in stats]
+    lo = np.nanmin(grid.minimum) if np.isfinite(grid.minimum).any() else 0.0
+    hi = np.nanmax(grid.maximum) if np.isfinite(grid.maximum).any() else 1.0
+    lo, hi = float(lo), float(hi if hi > lo else lo + 1)
+    key = (grid.x, grid.y, reduced, grid.minimum.shape)
+    if getattr(reuse, "flickervideo_map", (None,))[0] == key:
+        _, cells, bar = reuse.flickervideo_map
+        for c, (_, data) in zip(cells, panels, strict=True):
+            if hasattr(c, "set_data"):  # an image
+                c.set_data(data)
+            else:
+                c.set_array(data)
+            c.set_clim(lo, hi)
+        bar.set_label(metric)
+        reuse.suptitle(f"{metric} over {grid.x} and {grid.y}", fontsize="medium")
+        return reuse
     width, height = 4.4 * len(panels) + 1, 4.2
     fig = Figure(figsize=(width, height))
     panel = (width - _LEFT - _RIGHT - _GAP * (len(panels) - 1)) / len(panels)
     fig.subplots_adjust(left=_LEFT / width, right=1 - _RIGHT / width, bottom=_BOTTOM / height,
                         top=1 - _TOP / height, wspace=_GAP / panel)  # fmt: skip
     axes = np.atleast_1d(fig.subplots(1, len(panels), sharey=True))
-    lo = np.nanmin(grid.minimum) if np.isfinite(grid.minimum).any() else 0.0
-    hi = np.nanmax(grid.maximum) if np.isfinite(grid.maximum).any() else 1.0
+    cells = []
     for ax, (name, data) in zip(axes, panels, strict=True):
-        cells = _cells(ax, grid, data, float(lo), float(hi if hi > lo else lo + 1))
+        cells.append(_cells(ax, grid, data, lo, hi))
         _map_axes(ax, grid)
         ax.set_title(name, fontsize="small")
         ax.set_xlabel(grid.x)
     axes[0].set_ylabel(grid.y)
     left = 1 - (_RIGHT - 0.15) / width
-    bar = fig.add_axes((left, _BOTTOM / height, _BAR / width, 1 - (_BOTTOM + _TOP) / height),
+    cax = fig.add_axes((left, _BOTTOM / height, _BAR / width, 1 - (_BOTTOM + _TOP) / height),
                        label="<colorbar>")  # fmt: skip
-    fig.colorbar(cells, cax=bar, label=metric)
+    bar = fig.colorbar(cells[0], cax=cax, label=metric)
     fig.suptitle(f"{metric} over {grid.x} and {grid.y}", fontsize="medium")
+    fig.flickervideo_map = (key, cells, bar)  # type: ignore[attr-defined]  # for reuse
     return fig
 
 

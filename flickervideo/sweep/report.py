@@ -44,7 +44,14 @@ from .figures import ORIENTATION, agreement_figure, line_figure, map_figure, rho
 from .spec import metric_spec
 from .undefined import with_fdi_undefined
 
-__all__ = ["BUILTIN_OUTPUTS", "Contents", "report_contents", "user_outputs", "write_report"]
+__all__ = [
+    "BUILTIN_OUTPUTS",
+    "Contents",
+    "draw_figures",
+    "report_contents",
+    "user_outputs",
+    "write_report",
+]
 
 _MAX_PAIRS = 6
 #: Outputs of the built-in metrics besides the reference ones.
@@ -129,8 +136,38 @@ def report_contents(
     return Contents(stats, directions, tests, figures)
 
 
-def _map(plan: SweepPlan, results: Path, m: str, x: str, y: str, reduced: str | None) -> Any:
-    return map_figure(pair_grid(plan, results, m, x, y), m, reduced)
+def _map(
+    plan: SweepPlan,
+    results: Path,
+    m: str,
+    x: str,
+    y: str,
+    reduced: str | None,
+    *,
+    reuse: Any = None,
+) -> Any:
+    return map_figure(pair_grid(plan, results, m, x, y), m, reduced, reuse=reuse)
+
+
+def draw_figures(
+    figures: list[tuple[str, Callable[..., Any]]],
+    into: Path,
+    progress: Callable[[int], None] | None = None,
+) -> list[str]:
+    """Draw and save each figure into ``into`` (a folder's ``figures/``), in order.
+
+    A heat map is drawn into the one before it where that is a map over the same axes (the
+    maps of one pair come one after the other). Returns the files, as ``figures/<name>``.
+    """
+    written, last = [], None
+    for name, draw in figures:
+        maps = isinstance(draw, functools.partial) and draw.func is _map
+        last = draw(reuse=last) if maps else draw()
+        last.savefig(into / name, dpi=100)
+        written.append(f"figures/{name}")
+        if progress is not None:
+            progress(1)
+    return written
 
 
 def write_report(
@@ -167,12 +204,7 @@ def write_report(
         phase("drawing the report", len(contents.figures), "figure")
     if progress is not None:
         progress(0)  # nothing drawn before (the runs' first call: what an earlier run did)
-    written: list[str] = []
-    for name, draw in contents.figures:
-        draw().savefig(figures / name, dpi=100)
-        written.append(f"figures/{name}")
-        if progress is not None:
-            progress(1)
+    written = draw_figures(contents.figures, figures, progress)
     if timing is not None:
         timing.finish()
     text = _summary(plan, contents, written, timing)
