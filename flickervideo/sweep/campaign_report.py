@@ -77,7 +77,10 @@ def _roi_table(results: Path, roi: str, keep: list[str], into: Path) -> list[str
     import pyarrow.dataset as ds
     import pyarrow.parquet as pq
 
-    table = ds.dataset(results, format="parquet").to_table(filter=pc.field("roi") == roi)
+    columns = list(dict.fromkeys([*keep, "plane"]))  # not the truth nor statistics: unread
+    table = ds.dataset(results, format="parquet").to_table(
+        columns=columns, filter=pc.field("roi") == roi
+    )
     planes = [p for p in table.column("plane").unique().to_pylist() if p is not None]
     if planes:
         table = table.filter(pc.field("plane") == planes[0])
