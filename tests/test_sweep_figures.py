@@ -42,3 +42,35 @@ def test_a_reused_map_is_the_fresh_map(x_scale):
     other = _grid(1, x_scale)
     other = PairGrid("g", *[getattr(other, f) for f in PairGrid.__dataclass_fields__][1:])
     assert map_figure(other, "mmp", "over the other axes", reuse=first) is not first
+
+
+def test_a_report_from_memory_is_the_report_from_parts(tmp_path, monkeypatch):
+    """The ROIs' tables held in memory or spilled to Parquet (a large campaign): same files.
+
+    Source: the spilled report reads each ROI's rows back from a Parquet part, as the report
+    did before it held them; summary and figures must be byte-identical.
+    """
+    import copy
+    import shutil
+
+    from test_sweep_columns import SCENE
+
+    from flickervideo.campaign.load import campaign_from_dict
+    from flickervideo.sweep import campaign_report, run_sweep
+    from flickervideo.sweep.campaign import campaign_sweep
+
+    data = {"scene": copy.deepcopy(SCENE),
+            "axes": {"lights[name=led].source.frequency_hz": {"linspace": [60, 400, 7]},
+                     "lights[name=led].source.duty_cycle": [0.2, 0.5, 0.8],
+                     "camera.exposure_ms": [5, 11]},
+            "metrics": ["fmi", "fdi", "mmp", "percent_flicker"]}  # fmt: skip
+    sw = campaign_sweep(campaign_from_dict(data, name="c"))
+    folder = run_sweep(sw, tmp_path / "held", workers=1).folder
+    spilled = tmp_path / "spilled"
+    shutil.copytree(folder, spilled)
+    files = campaign_report.write_campaign_report(sw, folder)
+    monkeypatch.setattr(campaign_report, "_HELD_BYTES", 0)
+    assert campaign_report.write_campaign_report(sw, spilled) == files
+    assert len([f for f in files if f.endswith(".png")]) >= 2 * 3  # two ROIs' maps
+    for f in files:
+        assert (folder / f).read_bytes() == (spilled / f).read_bytes(), f

@@ -12,6 +12,7 @@ their ranks oriented by each metric's direction (high = worse for both).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,10 +32,12 @@ __all__ = [
     "Stats",
     "agreement",
     "axis_scale",
+    "column_names",
     "is_categorical",
     "metric_columns",
     "overall",
     "pair_grid",
+    "read_columns",
     "statistics",
     "value_label",
 ]
@@ -51,18 +54,44 @@ REFERENCE_OUTPUTS = ("fmi", "fdi", "mmp_on_level", "mmp_dc_equivalent", "mmp_seg
 _NOT_METRICS = ("config_id", "light_mean", "apparent_frequency_hz", "x_min", "x_max", "x_mean")
 
 
-def _batches(results: Path, columns: Sequence[str]) -> Iterator[dict[str, npt.NDArray[Any]]]:
-    import pyarrow.dataset as ds  # heavy: loaded on first use
+#: Rows per batch of a table held in memory: as many as a Parquet dataset reads at a time, so
+#: that per-batch sums are the same as when the table is read from its part.
+_BATCH_ROWS = 131072
 
-    for batch in ds.dataset(results, format="parquet").to_batches(columns=list(columns)):
+
+def _batches(results: Any, columns: Sequence[str]) -> Iterator[dict[str, npt.NDArray[Any]]]:
+    """The columns, batch by batch, of a results folder or of its table already in memory."""
+    if isinstance(results, str | os.PathLike):
+        import pyarrow.dataset as ds  # heavy: loaded on first use
+
+        batches = ds.dataset(results, format="parquet").to_batches(columns=list(columns))
+    else:
+        batches = results.select(list(columns)).to_batches(max_chunksize=_BATCH_ROWS)
+    for batch in batches:
         yield {c: batch.column(c).to_numpy(zero_copy_only=False) for c in columns}
 
 
-def metric_columns(plan: SweepPlan, results: Path) -> list[str]:
-    """The metric outputs among the results' columns, in their order."""
-    import pyarrow.dataset as ds
+def read_columns(results: Any, columns: Sequence[str]) -> dict[str, npt.NDArray[Any]]:
+    """Whole columns of a results folder or table, as numpy arrays (null as NaN, None)."""
+    parts: dict[str, list[npt.NDArray[Any]]] = {c: [] for c in columns}
+    for batch in _batches(results, columns):
+        for c in columns:
+            parts[c].append(batch[c])
+    return {c: np.concatenate(v) if v else np.array([]) for c, v in parts.items()}
 
-    names = ds.dataset(results, format="parquet").schema.names
+
+def column_names(results: Any) -> list[str]:
+    """The columns of a results folder (Parquet parts) or of an Arrow table."""
+    if isinstance(results, str | os.PathLike):
+        import pyarrow.dataset as ds
+
+        return list(ds.dataset(results, format="parquet").schema.names)
+    return list(results.column_names)
+
+
+def metric_columns(plan: SweepPlan, results: Any) -> list[str]:
+    """The metric outputs among the results' columns (a folder or a table), in their order."""
+    names = column_names(results)
     skip = set(_NOT_METRICS) | set(plan.space.paths)
     return [c for c in names if c not in skip and not c.startswith("x_ref_")]
 

@@ -26,6 +26,10 @@ __all__ = ["MAX_ROIS", "write_campaign_report"]
 
 #: The most ROIs a report draws.
 MAX_ROIS = 4
+#: The most bytes of ROI tables the report holds in memory (their figures are drawn after all
+#: are read); the others are written to a temporary Parquet part and streamed, so that a
+#: report's memory does not grow with the campaign's size.
+_HELD_BYTES = 256 * 2**20
 #: The row columns that are not drawn (identity, statistics, references, truth).
 _NOT_DRAWN = {"roi", "plane", "x_mean", "x_min", "x_max", "x_ref_off", "x_ref_on",
               "dominant_frequency_hz"}  # fmt: skip
@@ -67,15 +71,15 @@ def _directions(sweep: CampaignSweep, columns: list[str]) -> dict[str, str | Non
     return out
 
 
-def _roi_table(results: Path, roi: str, keep: list[str], into: Path) -> list[str]:
-    """One ROI's rows (its first plane) as a results folder of one part.
+def _roi_table(results: Path, roi: str, keep: list[str]) -> tuple[Any, list[str]]:
+    """One ROI's rows (its first plane), in memory, and the columns left out.
 
-    Returns the columns left out because they hold no value in any of its rows (``fdi``
-    without an off reference, ``fdi_x_dark`` of a steady light).
+    Those are the columns that hold no value in any of its rows (``fdi`` without an off
+    reference, ``fdi_x_dark`` of a steady light). One contiguous table: its batches are then
+    those of a Parquet part (:mod:`~flickervideo.sweep.aggregate` sums per batch).
     """
     import pyarrow.compute as pc
     import pyarrow.dataset as ds
-    import pyarrow.parquet as pq
 
     columns = list(dict.fromkeys([*keep, "plane"]))  # not the truth nor statistics: unread
     table = ds.dataset(results, format="parquet").to_table(
@@ -85,10 +89,18 @@ def _roi_table(results: Path, roi: str, keep: list[str], into: Path) -> list[str
     if planes:
         table = table.filter(pc.field("plane") == planes[0])
     empty = [c for c in keep if table.column(c).null_count == table.num_rows]
-    (into / "results").mkdir(parents=True)
     kept = [c for c in keep if c not in empty]
-    pq.write_table(table.select(kept), into / "results" / "part-000000.parquet")
-    return empty
+    return table.select(kept).combine_chunks(), empty
+
+
+def _spill(table: Any, tmp: Path) -> Path:
+    """An ROI's table written as a results folder of one part (read back batch by batch)."""
+    import pyarrow.parquet as pq
+
+    into = tmp / str(len(list(tmp.iterdir()))) / "results"
+    into.mkdir(parents=True)
+    pq.write_table(table, into / "part-000000.parquet")
+    return into
 
 
 def _empty_line(empty: list[str]) -> list[str]:
@@ -135,15 +147,18 @@ def write_campaign_report(
     with tempfile.TemporaryDirectory(prefix="flickervideo-sweep-report-") as tmp:
         contents: list[Contents] = []
         empties = []
+        held = 0
         for roi in shown:
-            into = Path(tmp) / str(len(contents))
-            empties.append(_roi_table(results, roi, keep, into))
+            table, empty = _roi_table(results, roi, keep)
+            empties.append(empty)
+            held += table.nbytes
             got = report_contents(
                 view,  # type: ignore[arg-type]  # what the report reads of a sweep plan
-                into,
+                folder,
                 directions=directions,
                 references=_REFERENCES,
                 prefix=f"{roi}__",
+                results=table if held <= _HELD_BYTES else _spill(table, Path(tmp)),
             )
             contents.append(got)
         if phase is not None:

@@ -10,13 +10,19 @@ metric that is constant over the sweep (the summary says its value instead).
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from .aggregate import Agreement, PairGrid, axis_scale, is_categorical, value_label
+from .aggregate import (
+    Agreement,
+    PairGrid,
+    axis_scale,
+    is_categorical,
+    read_columns,
+    value_label,
+)
 from .engine import SweepPlan
 
 __all__ = ["ORIENTATION", "agreement_figure", "line_figure", "map_figure", "rho_text"]
@@ -52,13 +58,15 @@ def _categories(ax: Any, which: str, labels: tuple[str, ...]) -> None:
         ax.set_ylim(-0.5, len(labels) - 0.5)
 
 
-def line_figure(plan: SweepPlan, results: Path, axis: str, metrics: list[str]) -> Any:
-    """Every metric over a one-axis grid (categorical: one point per value, equally spaced)."""
-    import pyarrow.dataset as ds
+def line_figure(plan: SweepPlan, results: Any, axis: str, metrics: list[str]) -> Any:
+    """Every metric over a one-axis grid (categorical: one point per value, equally spaced).
+
+    ``results``: the results folder, or its table in memory.
+    """
     from matplotlib.figure import Figure
 
-    table = ds.dataset(results, format="parquet").to_table(columns=["config_id", *metrics])
-    ids = table.column("config_id").to_numpy()
+    table = read_columns(results, ["config_id", *metrics])
+    ids = table["config_id"]
     values = plan.space.axes[0]
     categorical = is_categorical(plan, axis)
     x = ids if categorical else values[ids].astype(np.float64)  # a 1-axis grid: id = index
@@ -66,7 +74,7 @@ def line_figure(plan: SweepPlan, results: Path, axis: str, metrics: list[str]) -
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.subplots()
     for m in metrics:
-        y = table.column(m).to_numpy().astype(float)[order]
+        y = table[m].astype(float)[order]
         ax.plot(x[order], y, label=m, lw=1.0, marker="o" if categorical else None, ms=3)
     if categorical:
         _categories(ax, "x", tuple(value_label(v) for v in values))

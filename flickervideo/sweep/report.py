@@ -97,14 +97,17 @@ def report_contents(
     directions: dict[str, str | None] | None = None,
     references: tuple[str, ...] = REFERENCE_OUTPUTS,
     prefix: str = "",
+    results: Any = None,
 ) -> Contents:
     """The statistics, directions, metric tests and figures of the sweep in ``folder``.
 
     A campaign sweep's view of one ROI (:mod:`~flickervideo.sweep.campaign_report`) gives its
     ``directions``, the built-in outputs a user metric is tested against (``references``; the
-    others in its rows are not user metrics either) and a ``prefix`` of its figures' names.
+    others in its rows are not user metrics either), a ``prefix`` of its figures' names and
+    ``results``: its rows as an Arrow table already in memory, read instead of the folder's.
     """
-    results = folder / "results"
+    if results is None:
+        results = folder / "results"
     metrics = metric_columns(plan, results)
     stats = statistics(results, metrics)
     if directions is None:
