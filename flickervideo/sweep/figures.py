@@ -10,13 +10,19 @@ metric that is constant over the sweep (the summary says its value instead).
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from .aggregate import Agreement, PairGrid, axis_scale, is_categorical, value_label
+from .aggregate import (
+    Agreement,
+    PairGrid,
+    axis_scale,
+    is_categorical,
+    read_columns,
+    value_label,
+)
 from .engine import SweepPlan
 
 __all__ = ["ORIENTATION", "agreement_figure", "line_figure", "map_figure", "rho_text"]
@@ -52,13 +58,15 @@ def _categories(ax: Any, which: str, labels: tuple[str, ...]) -> None:
         ax.set_ylim(-0.5, len(labels) - 0.5)
 
 
-def line_figure(plan: SweepPlan, results: Path, axis: str, metrics: list[str]) -> Any:
-    """Every metric over a one-axis grid (categorical: one point per value, equally spaced)."""
-    import pyarrow.dataset as ds
+def line_figure(plan: SweepPlan, results: Any, axis: str, metrics: list[str]) -> Any:
+    """Every metric over a one-axis grid (categorical: one point per value, equally spaced).
+
+    ``results``: the results folder, or its table in memory.
+    """
     from matplotlib.figure import Figure
 
-    table = ds.dataset(results, format="parquet").to_table(columns=["config_id", *metrics])
-    ids = table.column("config_id").to_numpy()
+    table = read_columns(results, ["config_id", *metrics])
+    ids = table["config_id"]
     values = plan.space.axes[0]
     categorical = is_categorical(plan, axis)
     x = ids if categorical else values[ids].astype(np.float64)  # a 1-axis grid: id = index
@@ -66,7 +74,7 @@ def line_figure(plan: SweepPlan, results: Path, axis: str, metrics: list[str]) -
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.subplots()
     for m in metrics:
-        y = table.column(m).to_numpy().astype(float)[order]
+        y = table[m].astype(float)[order]
         ax.plot(x[order], y, label=m, lw=1.0, marker="o" if categorical else None, ms=3)
     if categorical:
         _categories(ax, "x", tuple(value_label(v) for v in values))
@@ -95,8 +103,41 @@ def _map_axes(ax: Any, grid: PairGrid) -> None:
         ax.set_ylim(float(grid.y_edges[0]), float(grid.y_edges[-1]))
 
 
-def map_figure(grid: PairGrid, metric: str, reduced: str | None) -> Any:
-    """Three panels (min, mean, max over ``reduced``: what each cell spans), or one."""
+#: A heat map's margins, inches: left (y ticks and label), right (colour bar), bottom (x ticks,
+#: turned ones, label), top (titles), between panels. Fixed: a layout engine measuring every
+#: text of 18 figures was a third of a 10^6 sweep's report.
+_LEFT, _RIGHT, _BOTTOM, _TOP, _GAP, _BAR = 1.0, 1.05, 0.95, 0.6, 0.2, 0.15
+
+
+def _even(edges: npt.NDArray[np.float64]) -> bool:
+    """Whether cell edges are evenly spaced (an image then draws the cells exactly)."""
+    d = np.diff(edges)
+    return bool(np.allclose(d, d[0], rtol=1e-9, atol=0.0))
+
+
+def _cells(ax: Any, grid: PairGrid, data: npt.NDArray[np.float64], lo: float, hi: float) -> Any:
+    """One panel's cells: an image where both axes are linear and even, else a mesh.
+
+    An image draws 10^5 cells in a fraction of a mesh's time; a log axis needs the mesh.
+    """
+    style = {"vmin": lo, "vmax": hi, "cmap": "viridis"}
+    linear = grid.x_scale == grid.y_scale == "linear"
+    if not (linear and _even(grid.x_edges) and _even(grid.y_edges)):
+        return ax.pcolormesh(grid.x_edges, grid.y_edges, data, shading="flat", **style)
+    box = (grid.x_edges[0], grid.x_edges[-1], grid.y_edges[0], grid.y_edges[-1])
+    # nearest: a cell is one colour, never blended with its neighbours (a smoothing filter
+    # would smear a categorical axis' cells); more cells than pixels are sampled, as a mesh is
+    return ax.imshow(data, extent=tuple(float(e) for e in box), origin="lower", aspect="auto",
+                     interpolation="nearest", **style)  # fmt: skip
+
+
+def map_figure(grid: PairGrid, metric: str, reduced: str | None, *, reuse: Any = None) -> Any:
+    """Three panels (min, mean, max over ``reduced``: what each cell spans), or one.
+
+    ``reuse``: the figure last drawn; a map over the same axes is drawn into it (its panels,
+    ticks and colour bar kept, the cells, range and labels replaced), which saves most of a
+    figure's making. Anything else draws a new figure.
+    """
     from matplotlib.figure import Figure
 
     if reduced is None:
@@ -104,20 +145,40 @@ def map_figure(grid: PairGrid, metric: str, reduced: str | None) -> Any:
     else:
         stats = (("minimum", grid.minimum), ("mean", grid.mean), ("maximum", grid.maximum))
         panels = [(f"{name} {reduced}", data) for name, data in stats]
-    fig = Figure(figsize=(4.4 * len(panels) + 1, 4.2), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(panels), sharey=True))
     lo = np.nanmin(grid.minimum) if np.isfinite(grid.minimum).any() else 0.0
     hi = np.nanmax(grid.maximum) if np.isfinite(grid.maximum).any() else 1.0
+    lo, hi = float(lo), float(hi if hi > lo else lo + 1)
+    key = (grid.x, grid.y, reduced, grid.minimum.shape)
+    if getattr(reuse, "flickervideo_map", (None,))[0] == key:
+        _, cells, bar = reuse.flickervideo_map
+        for c, (_, data) in zip(cells, panels, strict=True):
+            if hasattr(c, "set_data"):  # an image
+                c.set_data(data)
+            else:
+                c.set_array(data)
+            c.set_clim(lo, hi)
+        bar.set_label(metric)
+        reuse.suptitle(f"{metric} over {grid.x} and {grid.y}", fontsize="medium")
+        return reuse
+    width, height = 4.4 * len(panels) + 1, 4.2
+    fig = Figure(figsize=(width, height))
+    panel = (width - _LEFT - _RIGHT - _GAP * (len(panels) - 1)) / len(panels)
+    fig.subplots_adjust(left=_LEFT / width, right=1 - _RIGHT / width, bottom=_BOTTOM / height,
+                        top=1 - _TOP / height, wspace=_GAP / panel)  # fmt: skip
+    axes = np.atleast_1d(fig.subplots(1, len(panels), sharey=True))
+    cells = []
     for ax, (name, data) in zip(axes, panels, strict=True):
-        top = hi if hi > lo else lo + 1
-        mesh = ax.pcolormesh(grid.x_edges, grid.y_edges, data, vmin=lo, vmax=top,
-                             cmap="viridis", shading="flat")  # fmt: skip
+        cells.append(_cells(ax, grid, data, lo, hi))
         _map_axes(ax, grid)
         ax.set_title(name, fontsize="small")
         ax.set_xlabel(grid.x)
     axes[0].set_ylabel(grid.y)
-    fig.colorbar(mesh, ax=axes, label=metric)
+    left = 1 - (_RIGHT - 0.15) / width
+    cax = fig.add_axes((left, _BOTTOM / height, _BAR / width, 1 - (_BOTTOM + _TOP) / height),
+                       label="<colorbar>")  # fmt: skip
+    bar = fig.colorbar(cells[0], cax=cax, label=metric)
     fig.suptitle(f"{metric} over {grid.x} and {grid.y}", fontsize="medium")
+    fig.flickervideo_map = (key, cells, bar)  # type: ignore[attr-defined]  # for reuse
     return fig
 
 
