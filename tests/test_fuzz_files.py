@@ -35,7 +35,7 @@ import jsonschema
 import pytest
 import yaml
 from _old_sweeps import OLD
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
@@ -220,6 +220,8 @@ _SETTINGS = dict(  # bounded: the whole file runs in about 40 s
 
 @settings(**_SETTINGS)
 @given(_mutants(SCENES))
+# found on a bare machine: a light without a shape passed the declaration, not the schema
+@example(case=("traffic_light_rggb", [(("lights", 1, "circle"), "drop", "name", 0)]))
 def test_fuzzed_scenes_are_refused_by_name_or_render(folder, case):
     stem, edits = case
     doc = mutant(SCENES, stem, edits)

@@ -22,7 +22,7 @@ from ..config.fields import Section
 from ..config.keys import Key, parse_key
 from ..config.yaml import Where
 from ..errors import FlickerVideoError, InputError, ParameterError
-from ..geometry import shape_from_dict
+from ..geometry import SHAPES, shape_from_dict
 from ..light.base import Light
 from ..light.constant import Constant
 from ..light.registry import from_dict
@@ -39,7 +39,6 @@ from .spec import LightSpec, RoiSpec, SceneFile
 __all__ = ["build_scene"]
 
 _PHOTOMETRIC_KEYS = ("luminance_cd_m2", "radiance_w_sr_m2", "spectrum")
-_SHAPES = ("rect", "circle", "polygon")
 
 
 def _blame(where: Where, parts: list[Key], exc: FlickerVideoError) -> Exception:
@@ -199,13 +198,8 @@ def _background(
 
 
 def _shape(entry: LightSpec, parts: list[Key], where: Where) -> Any:
-    given = [k for k in _SHAPES if getattr(entry, k) is not None]
-    if len(given) != 1:
-        which = ", ".join(given) if given else "none"
-        raise where.error(
-            parts, f"needs exactly one shape: rect, circle or polygon (got {which})", line=parts
-        )
-    kind = given[0]
+    # exactly one, as the declaration checked (LightSpec)
+    kind = next(k for k in SHAPES if getattr(entry, k) is not None)
     value = getattr(entry, kind)
     value = value.model_dump() if kind == "circle" else value
     try:

@@ -38,8 +38,10 @@ from ..config.fields import (
     choice,
     field,
 )
+from ..config.messages import fail
 from ..config.schema import exactly_one
 from ..errors import ParameterError
+from ..geometry import SHAPES
 from ..io.writers import PRODUCTS, WRITERS, Option, Options
 from ..isp.display import TRANSFERS
 from ..isp.tonemap import TONEMAPS
@@ -172,6 +174,15 @@ class LightSpec(_Photometry):
     )
     source: Source = field("the light model driving the patch")
     roi: Flag = field("give this light a default ROI", True)
+
+    @model_validator(mode="after")
+    def _one_shape(self) -> LightSpec:
+        # the rule the schema states (exactly_one above), so the declaration and the schema agree
+        given = [k for k in SHAPES if getattr(self, k) is not None]
+        if len(given) != 1:
+            which = ", ".join(given) if given else "none"
+            raise fail(f"needs exactly one shape: rect, circle or polygon (got {which})")
+        return self
 
 
 class RoiSpec(Section):
