@@ -261,7 +261,8 @@ class PhysicalImaging(Imaging):
                 exposure_s=cam.exposures_ms[e] / 1000.0,
                 params=params,
                 fixed=self.fixed[e],
-                rng=self.noise_rng(self.sensor.seed, k, e),
+                # a noiseless pixel draws nothing: no stream made (0.03 ms an exposure and frame)
+                rng=self.noise_rng(self.sensor.seed, k, e) if params.noise else None,
             )
             out[f"raw.e{e}"] = dn
             linear.append(linear_dn(dn, params))
