@@ -536,7 +536,8 @@ _SECTION_CITE = re.compile(r'docs/design\.md`*,\s*"([^"]+)"')
 _OTHER_DESIGN = re.compile(r"(?<!docs/)design\.md", re.IGNORECASE)
 #: The sketch cited by its bare name (DESIGN "Phase", DESIGN eq. 4, DESIGN's registry).
 _BARE_SKETCH = re.compile(rf"\b{_SKETCH}\b")
-#: A tracker number: "issue 8", "issues 10", "ticket #3"; and "#8" in comments and docstrings.
+#: A tracker number: the word issue(s) or ticket(s), an optional hash and digits; and a hash
+#: followed by digits, in comments and docstrings.
 _TRACKER = re.compile(r"\b(?:issue|ticket)s?\s*#?\d+\b", re.IGNORECASE)
 _HASH_NUMBER = re.compile(r"(?<![\w&#/])#\d{1,4}\b")
 
@@ -595,7 +596,7 @@ def _comments_and_docstrings(source: str) -> list[tuple[int, str]]:
 
 
 def _tracker_citations(sources: dict[str, str]) -> list[str]:
-    """Comments and docstrings that cite a tracker number ("issue 8", "#8") for a rule."""
+    """Comments and docstrings that cite a tracker number (:data:`_TRACKER`) for a rule."""
     bad = []
     for name, source in sources.items():
         for line, text in _comments_and_docstrings(source):

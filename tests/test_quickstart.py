@@ -35,15 +35,12 @@ def test_quick_start_holds_two_lines_render_and_tests():
 
 
 def test_ci_runs_the_second_line_verbatim():
-    """.ci/run extracts the line with awk; run its extraction and compare."""
+    """.ci/run holds the README's test command as one line of its own, and runs nothing after."""
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
-    m = re.search(r"^line=\$\((.*)\)$", ci, re.M)
-    assert m, ".ci/run does not read its command from the README"
-    got = subprocess.run(
-        ["bash", "-c", m.group(1)], cwd=ROOT, capture_output=True, text=True, check=True
-    ).stdout.strip()
-    assert got == _quick_start()[1]
-    assert 'eval "$line"' in ci
+    lines = [ln for ln in ci.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    assert _quick_start()[1] in lines
+    assert lines[-1] == _quick_start()[1]  # the last command: its status is CI's
+    assert "set -euo pipefail" in lines
 
 
 def _bin(tmp_path: Path, *, commands: dict[str, str]) -> dict[str, str]:
