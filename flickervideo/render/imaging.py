@@ -1,14 +1,15 @@
 """How a frame's row integrals become the planes a render writes, and what that means.
 
-Exports :class:`Imaging`, :class:`AuImaging`, :class:`PhysicalImaging` and
-:func:`physical_imaging`. A scene without a sensor is imaged in the seed paper's arbitrary unit:
-one linear plane ``Y``, shown on the display video by the display mapping (through the seed
-paper's pixel with ``sensor: {model: paper}``: :class:`~flickervideo.render.paper.PaperImaging`).
-A scene with a physical sensor goes through the physical camera: per exposure the sensor stage
-(photo-electrons to raw codes), then the ISP (merge, demosaic, luminance, tone map). Each
-imaging also says what its frame products hold (the planes, the display and lossless frames;
-each writer records the products it writes), what its ground truth's columns are, and adds its
-part of ``run.json``, so the manifest has one builder.
+Exports :class:`Imaging`, :class:`LinearY` (one linear plane ``Y``, shown through the display
+mapping), :class:`AuImaging`, :class:`PhysicalImaging` and :func:`physical_imaging`. A scene
+without a sensor is imaged in the seed paper's arbitrary unit: one linear plane ``Y``, shown on
+the display video by the display mapping (through the seed paper's pixel with ``sensor: {model:
+paper}``: :class:`~flickervideo.render.paper.PaperImaging`). A scene with a physical sensor goes
+through the physical camera: per exposure the sensor stage (photo-electrons to raw codes), then
+the ISP (merge, demosaic, luminance, tone map). Each imaging also says what its frame products
+hold (the planes, the display and lossless frames; each writer records the products it writes),
+what its ground truth's columns are, and adds its part of ``run.json``, so the manifest has one
+builder.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ if TYPE_CHECKING:
     from .plan import RenderPlan
     from .truth import RoiTruth
 
-__all__ = ["AuImaging", "Imaging", "PhysicalImaging", "physical_imaging"]
+__all__ = ["AuImaging", "Imaging", "LinearY", "PhysicalImaging", "physical_imaging"]
 
 Planes = dict[str, npt.NDArray[np.float32]]
 
@@ -146,7 +147,25 @@ class Imaging(abc.ABC):
         }
 
 
-class AuImaging(Imaging):
+class LinearY(Imaging):
+    """An imaging whose display and lossless frames show its one linear plane ``Y``.
+
+    Subclasses set ``white`` (the signal shown as full white on the display video) and
+    ``white16`` (the signal coded 65535 in the lossless one).
+    """
+
+    white: float
+    white16: float
+
+    def display(self, planes: Planes) -> npt.NDArray[np.uint8]:  # noqa: D102
+        transfer = self.scene.output.display.transfer
+        return to_display(planes["Y"], white=self.white, transfer=transfer)
+
+    def lossless(self, planes: Planes) -> npt.NDArray[np.uint16]:  # noqa: D102
+        return to_display(planes["Y"], white=self.white16, transfer="linear", bits=16)
+
+
+class AuImaging(LinearY):
     """The seed paper's arbitrary unit: one linear plane ``Y`` (level x ms x coverage).
 
     ``white`` is the signal shown as full white on the display video (the scene's, or the
@@ -163,13 +182,6 @@ class AuImaging(Imaging):
 
     def planes(self, plan: RenderPlan, k: int, h: Sequence[npt.NDArray[np.float64]]) -> Planes:  # noqa: D102
         return {"Y": compose(plan, h[0])}
-
-    def display(self, planes: Planes) -> npt.NDArray[np.uint8]:  # noqa: D102
-        transfer = self.scene.output.display.transfer
-        return to_display(planes["Y"], white=self.white, transfer=transfer)
-
-    def lossless(self, planes: Planes) -> npt.NDArray[np.uint16]:  # noqa: D102
-        return to_display(planes["Y"], white=self.white16, transfer="linear", bits=16)
 
     def contents(self) -> dict[str, Any]:  # noqa: D102
         return {

@@ -23,12 +23,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ..isp import to_display
 from ..isp.merge import paper_merge
 from ..scene.model import PaperSensor, Scene
 from ..sensor.simple import clip_full_well, paper_exposure, scale
 from .compose import compose
-from .imaging import Imaging, Planes
+from .imaging import LinearY, Planes
 
 if TYPE_CHECKING:
     from .plan import RenderPlan
@@ -47,7 +46,7 @@ TRUTH_SERIES = (
 )
 
 
-class PaperImaging(Imaging):
+class PaperImaging(LinearY):
     """The seed paper's pixel: per exposure sensitivity, noise and clip, then the alpha blend.
 
     ``white`` is the signal shown as full white on the display video (the scene's, or the
@@ -126,13 +125,6 @@ class PaperImaging(Imaging):
             out = {f"au.e{e}": x.astype(np.float32) for e, x in enumerate(per)}
         out["Y"] = self._merge(per).astype(np.float32)
         return out
-
-    def display(self, planes: Planes) -> npt.NDArray[np.uint8]:  # noqa: D102
-        transfer = self.scene.output.display.transfer
-        return to_display(planes["Y"], white=self.white, transfer=transfer)
-
-    def lossless(self, planes: Planes) -> npt.NDArray[np.uint16]:  # noqa: D102
-        return to_display(planes["Y"], white=self.white16, transfer="linear", bits=16)
 
     def contents(self) -> dict[str, Any]:  # noqa: D102
         each = ", ".join(f"au.e{e}" for e in range(self.exposures))
