@@ -13,6 +13,7 @@ import copy
 import numpy as np
 import pyarrow as pa
 import pytest
+from test_sweep_campaign import SCENE  # a PWM lamp and a DC patch with their ROIs
 
 from flickervideo.campaign.load import campaign_from_dict
 from flickervideo.sweep.campaign import (
@@ -37,20 +38,6 @@ def band(x, ctx):
     return {"band.rel": rel, "band.flat": flat,
             "band.frames": np.full(x.shape[1], x.shape[0])}
 '''
-
-SCENE = {
-    "name": "lamps",
-    "camera": {"width": 32, "height": 24, "fps": 30, "frames": 24, "exposure_ms": 5,
-               "line_time_us": 40},
-    "sensor": {"model": "paper"},
-    "lights": [
-        {"name": "led", "rect": [0, 0, 16, 24], "source": {"kind": "pwm", "frequency_hz": 90,
-         "duty_cycle": 0.5, "edge": "rc", "hlc": 0.001, "offset": 0.25, "contrast": 0.5}},
-        {"name": "dc", "rect": [16, 0, 16, 24], "source": {"kind": "constant", "level": 0.4}},
-    ],
-    "rois": [{"name": "led", "x": 4, "y": 6, "width": 8, "height": 10, "light": "led"},
-             {"name": "dc", "x": 20, "y": 2, "width": 8, "height": 8, "light": "dc"}],
-}  # fmt: skip
 
 
 def _sweep(tmp_path, metrics):
