@@ -29,7 +29,7 @@ from ..config.yaml import Where, check_document, read_yaml
 from ..errors import FlickerVideoError, SceneError
 from ..metrics import get_metric
 from ..scene import load_scene, scene_from_dict
-from ..scene.shipped import scene_path, shipped_scene
+from ..scene.shipped import given_or_shipped, scene_path, shipped_in, shipped_scene
 from ..scene.sources import SCHEMA_DEFS
 from .checks import check_configurations, configuration_error
 from .plan import CampaignPlan, space_over, where_keys
@@ -52,7 +52,7 @@ SHIPPED = Path(str(resources.files("flickervideo") / "datasets"))
 
 def shipped_campaign(name: str) -> Path:
     """The shipped campaign file of that name (``led_patch`` or ``led_patch.yaml``)."""
-    return SHIPPED / (name if name.endswith(".yaml") else f"{name}.yaml")
+    return shipped_in(SHIPPED, name)
 
 
 def load_campaign(path: str | os.PathLike[str], *, what: str = "campaign") -> CampaignPlan:
@@ -68,9 +68,7 @@ def load_campaign(path: str | os.PathLike[str], *, what: str = "campaign") -> Ca
     InputError
         When the file, or the scene it names, cannot be read.
     """
-    p = Path(path)
-    if not p.is_file() and shipped_campaign(str(path)).is_file():
-        p = shipped_campaign(str(path))
+    p = given_or_shipped(path, SHIPPED)
     data, where = read_yaml(p, what=what)
     if not isinstance(data, dict):
         raise SceneError(f"{p}: a {what} file must be a mapping, got {type(data).__name__}")

@@ -25,8 +25,10 @@ from ..errors import InputError
 __all__ = [
     "SHIPPED",
     "ShippedScene",
+    "given_or_shipped",
     "scene_path",
     "shipped_files",
+    "shipped_in",
     "shipped_scene",
     "shipped_scenes",
 ]
@@ -70,6 +72,22 @@ def shipped_files(folder: Path) -> tuple[ShippedScene, ...]:
 def shipped_scenes() -> tuple[ShippedScene, ...]:
     """The shipped scenes, sorted by name."""
     return shipped_files(SHIPPED)
+
+
+def shipped_in(folder: Path, name: str) -> Path:
+    """The shipped file of ``folder`` called ``name`` (with or without ``.yaml``)."""
+    return folder / (name if name.endswith(".yaml") else f"{name}.yaml")
+
+
+def given_or_shipped(path: str | os.PathLike[str], folder: Path) -> Path:
+    """``path`` where it is a file, else ``folder``'s shipped file of that name if there is one.
+
+    Otherwise ``path`` itself, for its reader to say that it is missing.
+    """
+    p = Path(path)
+    if not p.is_file() and shipped_in(folder, str(path)).is_file():
+        return shipped_in(folder, str(path))
+    return p
 
 
 def shipped_scene(name: str | os.PathLike[str]) -> Path | None:

@@ -36,8 +36,9 @@ from ..campaign.plan import CampaignPlan, plan_of_payload, plan_payload
 from ..config.yaml import read_yaml
 from ..errors import FlickerVideoError, ParameterError
 from ..metrics import Metric, MetricContext, get_metric
+from ..scene.shipped import given_or_shipped
 from .fast import FastPath, fast_columns, fast_path, fast_python, fast_rows
-from .load import shipped_sweep
+from .load import SHIPPED
 from .scene_series import measure_scene
 
 __all__ = [
@@ -147,9 +148,7 @@ def load_campaign_sweep(
     ParameterError
         For a file of the old sweep form: one line saying how to write it now.
     """
-    p = Path(path)
-    if not p.is_file() and shipped_sweep(str(path)).is_file():
-        p = shipped_sweep(str(path))
+    p = given_or_shipped(path, SHIPPED)
     data, _ = read_yaml(p, what="sweep")
     if isinstance(data, dict) and "scene" not in data and {"light", "camera", "pixel"} & set(data):
         raise ParameterError(OLD_FORM.format(file=p))

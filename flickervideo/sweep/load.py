@@ -25,6 +25,7 @@ from ..config.schema import file_schema
 from ..config.yaml import Where, check_document, read_yaml
 from ..errors import FlickerVideoError, InputError, ParameterError, SceneError
 from ..light.tabulated import read_samples
+from ..scene.shipped import given_or_shipped, shipped_in
 from ..scene.sources import SCHEMA_DEFS
 from .engine import SweepPlan, plan_sweep
 from .space import AxisError
@@ -46,7 +47,7 @@ SHIPPED = Path(str(resources.files("flickervideo") / "sweeps"))
 
 def shipped_sweep(name: str) -> Path:
     """The shipped sweep file of that name (``p2020`` or ``p2020.yaml``)."""
-    return SHIPPED / (name if name.endswith(".yaml") else f"{name}.yaml")
+    return shipped_in(SHIPPED, name)
 
 
 def load_sweep(path: str | os.PathLike[str], *, extra_metrics: Sequence[str] = ()) -> SweepPlan:
@@ -55,9 +56,7 @@ def load_sweep(path: str | os.PathLike[str], *, extra_metrics: Sequence[str] = (
     A path that is not a file but names a shipped sweep (``p2020``) loads that one.
     ``extra_metrics`` are added to the file's ``metrics`` (``--metric``).
     """
-    p = Path(path)
-    if not p.is_file() and shipped_sweep(str(path)).is_file():
-        p = shipped_sweep(str(path))
+    p = given_or_shipped(path, SHIPPED)
     data, where = read_yaml(p, what="sweep")
     if not isinstance(data, dict):
         raise SceneError(f"{p}: a sweep file must be a mapping, got {type(data).__name__}")
